@@ -1,0 +1,23 @@
+# The core library: one concept per file, instantiated for 2D and 3D.
+add_library(mlsrk_core STATIC
+  src/neighbor_grid.cpp
+  src/correction.cpp
+  src/shape_functions.cpp
+)
+target_include_directories(mlsrk_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mlsrk_core PUBLIC Eigen3::Eigen)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(mlsrk_core PUBLIC OpenMP::OpenMP_CXX)
+endif()
+# Bit-identical results for any thread count need IEEE semantics: no -ffast-math, no
+# contraction differences between code paths.
+target_compile_options(mlsrk_core PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-O3 -ffp-contract=off -Wall>)
+target_compile_definitions(mlsrk_core PUBLIC EIGEN_DONT_PARALLELIZE)
+
+if(MLSRK_BUILD_PYTHON)
+  add_subdirectory(src/bindings)
+endif()
+if(MLSRK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,118 @@
+#pragma once
+// MLSRK correction (DESIGN.md §1): moment matrix M(x), coefficient b = M⁻¹h(0) and its
+// derivative ∂b/∂x_k = −M⁻¹(∂M/∂x_k)b, cached per evaluation point so that every later
+// pass evaluates N_i and ∇N_i in one gather loop (see shape_pair below).
+#include <vector>
+
+#include "mlsrk/kernel.hpp"
+#include "mlsrk/neighbor_grid.hpp"
+#include "mlsrk/periodic_box.hpp"
+#include "mlsrk/types.hpp"
+
+namespace mlsrk {
+
+struct CorrectionParams {
+  double a = 1.0;               // kernel scale (length)
+  double regularization = 1e-3; // ε of M_r = ε a^d diag(0, 1, ..., 1)
+  // Conditioning guard: where the neighborhood's offset covariance (Schur complement of
+  // M₀₀, in units of a²) has an eigenvalue below `guard`, extra regularization ramps in
+  // smoothly, (1 − λ/guard)² · guard · M₀₀. Healthy neighborhoods (λ ≈ 0.1–0.3) never
+  // see it, so ε = 0 stays exactly linear there, while collinear, coplanar and isolated
+  // neighborhoods stay finite. 0 disables it.
+  double guard = 1e-3;
+};
+
+template <int Dim>
+struct CorrectionCache {
+  std::vector<BasisVec<Dim>> b;
+  std::vector<BasisJac<Dim>> db;
+  std::vector<std::uint8_t> guarded;  // 1 where the conditioning guard acted
+  void resize(Index n) {
+    b.resize(static_cast<size_t>(n));
+    db.resize(static_cast<size_t>(n));
+    guarded.resize(static_cast<size_t>(n));
+  }
+};
+
+// b and ∂b at one point, from its neighbor offsets r_i = (x_i − x)/a and volumes V_i.
+// `for_each` must call its argument as g(r_i, V_i) for every neighbor.
+template <int Dim, class ForEach>
+inline bool correct_at(const CorrectionParams& p, ForEach&& for_each, BasisVec<Dim>& b,
+                       BasisJac<Dim>& db) {
+  using Moment = MomentMat<Dim>;
+  const double inv_a = 1.0 / p.a;
+  Moment M = Moment::Zero();
+  Moment dM[Dim];
+  for (int k = 0; k < Dim; ++k) dM[k].setZero();
+  for_each([&](const Vec<Dim>& r, double V) {
+    Vec<Dim> grad;
+    const double phi = kernel_value_gradient<Dim>(r, grad);
+    if (phi == 0.0) return;
+    BasisVec<Dim> h;
+    h[0] = 1.0;
+    h.template tail<Dim>() = r;
+    const Moment hh = h * h.transpose();
+    M.noalias() += (phi * V) * hh;
+    // ∂M/∂x_k = −(1/a) Σ [(e'_k hᵀ + h e'_kᵀ) Φ + h hᵀ ∂_{r_k}Φ] V
+    for (int k = 0; k < Dim; ++k) {
+      dM[k].noalias() -= (inv_a * grad[k] * V) * hh;
+      dM[k].row(k + 1) -= (inv_a * phi * V) * h.transpose();
+      dM[k].col(k + 1) -= (inv_a * phi * V) * h;
+    }
+  });
+  if (!(M(0, 0) > 0.0)) {  // no neighbor inside the support
+    b.setZero();
+    db.setZero();
+    return false;
+  }
+  double ad = 1.0;
+  for (int k = 0; k < Dim; ++k) ad *= p.a;
+  for (int k = 1; k <= Dim; ++k) M(k, k) += p.regularization * ad;
+
+  bool guarded = false;
+  if (p.guard > 0.0) {
+    const Vec<Dim> m = M.template block<Dim, 1>(1, 0);
+    const Mat<Dim> C = M.template block<Dim, Dim>(1, 1) - m * m.transpose() / M(0, 0);
+    Eigen::SelfAdjointEigenSolver<Mat<Dim>> eig;
+    eig.computeDirect(C, Eigen::EigenvaluesOnly);
+    const double t = eig.eigenvalues()[0] / (p.guard * M(0, 0));
+    if (t < 1.0) {
+      const double s = t > 0.0 ? (1.0 - t) * (1.0 - t) : 1.0;
+      for (int k = 1; k <= Dim; ++k) M(k, k) += s * p.guard * M(0, 0);
+      guarded = true;
+    }
+  }
+  const Moment Minv = M.inverse();
+  b = Minv.col(0);  // M⁻¹ h(0), h(0) = e₀
+  for (int k = 0; k < Dim; ++k) db.col(k) = -Minv * (dM[k] * b);
+  return guarded;
+}
+
+// N_i(x) and ∇N_i(x) (DESIGN.md §1) for a particle i at offset r = (x_i − x)/a with
+// volume V_i, given b and ∂b cached at x. Returns N_i; writes ∇N_i.
+template <int Dim>
+inline double shape_pair(const BasisVec<Dim>& b, const BasisJac<Dim>& db, const Vec<Dim>& r,
+                         double V, double inv_a, Vec<Dim>& grad_N) {
+  Vec<Dim> grad_phi;
+  const double phi = kernel_value_gradient<Dim>(r, grad_phi);
+  const double bh = b[0] + b.template tail<Dim>().dot(r);
+  // ∇N = [(∂b)ᵀh − b_{1..d}/a] Φ V − (b·h) ∇_rΦ V / a
+  grad_N = ((db.row(0).transpose() + db.template bottomRows<Dim>().transpose() * r) -
+            inv_a * b.template tail<Dim>()) * (phi * V) -
+           (bh * V * inv_a) * grad_phi;
+  return bh * phi * V;
+}
+
+// N_i(x) alone.
+template <int Dim>
+inline double shape_value(const BasisVec<Dim>& b, const Vec<Dim>& r, double V) {
+  return (b[0] + b.template tail<Dim>().dot(r)) * kernel_value<Dim>(r) * V;
+}
+
+// b and ∂b at every query point q from its neighbor row (indices into x, V).
+template <int Dim>
+void compute_correction(const CorrectionParams& p, const PeriodicBox<Dim>& box,
+                        const Vec<Dim>* queries, Index query_count, const Vec<Dim>* x,
+                        const double* V, const NeighborList& neighbors, CorrectionCache<Dim>& out);
+
+}  // namespace mlsrk

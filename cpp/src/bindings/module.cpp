@@ -1,0 +1,11 @@
+// mlsrk._core: the compiled core. Private; mlsrk/__init__.py is the public surface.
+#include <pybind11/pybind11.h>
+
+namespace mlsrk::bind {
+void bind_core(pybind11::module_& m);
+}
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "mlsrk compiled core (private; use the mlsrk package)";
+  mlsrk::bind::bind_core(m);
+}

@@ -1,0 +1,108 @@
+#include "mlsrk/neighbor_grid.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace mlsrk {
+
+template <int Dim>
+void NeighborGrid<Dim>::build(const Vec<Dim>* points, Index count, double cell_size,
+                              const PeriodicBox<Dim>& box) {
+  if (!(cell_size > 0.0)) throw std::invalid_argument("cell_size must be > 0");
+  points_ = points;
+  box_ = box;
+
+  Vec<Dim> lo = Vec<Dim>::Constant(0.0), hi = Vec<Dim>::Constant(0.0);
+  if (count > 0) {
+    lo = hi = box.wrap(points[0]);
+    for (Index i = 1; i < count; ++i) {
+      const Vec<Dim> x = box.wrap(points[i]);
+      lo = lo.cwiseMin(x);
+      hi = hi.cwiseMax(x);
+    }
+  }
+  double dense_cells = 1.0;
+  for (int k = 0; k < Dim; ++k) {
+    if (box.periodic[k]) {
+      const double L = box.length(k);
+      const std::int64_t n = static_cast<std::int64_t>(std::floor(L / cell_size));
+      if (n < 3)
+        throw std::invalid_argument("periodic axis " + std::to_string(k) + " of length " +
+                                    std::to_string(L) + " is shorter than 3 cells of side " +
+                                    std::to_string(cell_size) + " (need length >= 3 * 2a)");
+      origin_[k] = box.lo[k];
+      cell_size_[k] = L / static_cast<double>(n);
+      extent_[k] = n;
+    } else {
+      origin_[k] = lo[k];
+      cell_size_[k] = cell_size;
+      extent_[k] = static_cast<std::int64_t>(std::floor((hi[k] - lo[k]) / cell_size)) + 1;
+    }
+    dense_cells *= static_cast<double>(extent_[k]);
+  }
+
+  // Dense storage while the grid is not much larger than the particle count.
+  const double dense_limit = std::max(8.0 * static_cast<double>(count), 65536.0);
+  hashed_ = dense_cells > dense_limit;
+  Index buckets;
+  if (hashed_) {
+    Index t = 1;
+    while (t < 2 * std::max<Index>(count, 1)) t <<= 1;
+    hash_mask_ = t - 1;
+    buckets = t;
+  } else {
+    buckets = static_cast<Index>(dense_cells);
+  }
+
+  // Counting sort of the points by bucket (stable: equal buckets keep index order).
+  std::vector<Index> bucket_of_point(static_cast<size_t>(count));
+  std::vector<IVec<Dim>> cell_of_point;
+  if (hashed_) cell_of_point.resize(static_cast<size_t>(count));
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < count; ++i) {
+    const IVec<Dim> c = cell_of(box.wrap(points[i]));
+    bucket_of_point[i] = bucket_of(c);
+    if (hashed_) cell_of_point[i] = c;
+  }
+  bucket_start_.assign(static_cast<size_t>(buckets) + 1, 0);
+  for (Index i = 0; i < count; ++i) ++bucket_start_[bucket_of_point[i] + 1];
+  for (Index b = 0; b < buckets; ++b) bucket_start_[b + 1] += bucket_start_[b];
+  sorted_.resize(static_cast<size_t>(count));
+  if (hashed_) sorted_cell_.resize(static_cast<size_t>(count));
+  else sorted_cell_.clear();
+  std::vector<Index> fill(bucket_start_.begin(), bucket_start_.end() - 1);
+  for (Index i = 0; i < count; ++i) {
+    const Index s = fill[bucket_of_point[i]]++;
+    sorted_[s] = i;
+    if (hashed_) sorted_cell_[s] = cell_of_point[i];
+  }
+}
+
+template <int Dim>
+void build_neighbor_list(const NeighborGrid<Dim>& grid, const Vec<Dim>* queries, Index query_count,
+                         double radius, NeighborList& out) {
+  out.offsets.assign(static_cast<size_t>(query_count) + 1, 0);
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < query_count; ++i) {
+    Index n = 0;
+    grid.for_each_near(queries[i], radius, [&](Index, const Vec<Dim>&) { ++n; });
+    out.offsets[i + 1] = n;
+  }
+  for (Index i = 0; i < query_count; ++i) out.offsets[i + 1] += out.offsets[i];
+  out.indices.resize(static_cast<size_t>(out.offsets.back()));
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < query_count; ++i) {
+    Index s = out.offsets[i];
+    grid.for_each_near(queries[i], radius, [&](Index j, const Vec<Dim>&) {
+      out.indices[s++] = static_cast<std::int32_t>(j);
+    });
+  }
+}
+
+template class NeighborGrid<2>;
+template class NeighborGrid<3>;
+template void build_neighbor_list<2>(const NeighborGrid<2>&, const Vec<2>*, Index, double, NeighborList&);
+template void build_neighbor_list<3>(const NeighborGrid<3>&, const Vec<3>*, Index, double, NeighborList&);
+
+}  // namespace mlsrk
