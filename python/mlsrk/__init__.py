@@ -1,7 +1,17 @@
-"""mlsrk: Moving Least Square Reproducing Kernel particle simulation of multiphase continua."""
+"""mlsrk: Moving Least Square Reproducing Kernel particle simulation of multiphase continua
+(Chen et al., SIGGRAPH Asia 2020).
+
+Public surface: Simulation; materials Fluid, NeoHookean; shapes Box, Sphere, Cylinder and
+sample(); colliders Plane (and the shapes); shape_functions(); threads."""
 
 from . import _core
+from ._core import DivergenceError
+from .colliders import Plane
+from .materials import Fluid, NeoHookean
 from .shape_functions import ShapeFunctions, shape_functions
+from .output import FrameWriter, read_results
+from .shapes import Box, Cylinder, Difference, Intersection, Sphere, Union, sample
+from .simulation import ParticleGroup, RunSummary, Simulation
 
 __version__ = "0.1.0"
 
@@ -17,4 +27,9 @@ def get_num_threads() -> int:
     return _core.get_max_threads()
 
 
-__all__ = ["ShapeFunctions", "shape_functions", "set_num_threads", "get_num_threads"]
+__all__ = [
+    "Simulation", "ParticleGroup", "RunSummary", "DivergenceError",
+    "Fluid", "NeoHookean", "Box", "Sphere", "Cylinder", "Union", "Intersection", "Difference",
+    "Plane", "sample", "FrameWriter", "read_results",
+    "ShapeFunctions", "shape_functions", "set_num_threads", "get_num_threads",
+]

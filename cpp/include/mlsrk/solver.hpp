@@ -1,0 +1,143 @@
+#pragma once
+// The explicit MLSRK time step (DESIGN.md §4, the talk's Algorithm 1), one function per
+// pass, called in order by step(). Phase-field passes (4, 5) and plasticity belong to
+// later issues and slot in between momentum and deformation.
+#include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mlsrk/collider.hpp"
+#include "mlsrk/correction.hpp"
+#include "mlsrk/material.hpp"
+#include "mlsrk/neighbor_grid.hpp"
+#include "mlsrk/particles.hpp"
+#include "mlsrk/wall_ghosts.hpp"
+
+namespace mlsrk {
+
+struct SolverParams {
+  double spacing = 0.01;          // particle spacing Δx (m)
+  double kernel_scale = 1.0;      // a / Δx
+  double regularization = 1e-3;   // ε
+  double guard = 1e-3;            // conditioning guard, see CorrectionParams
+  double blending = 0.98;         // α_b: u ← α_b u + (1 − α_b) u^h
+  double cfl = 0.4;               // Δt ≤ cfl Δx / (c + |u|)
+  double dt_max = 1e-2;           // user maximum Δt (s)
+  double mass_floor = 0.5;        // lumped mass ≥ mass_floor · m_i (thin neighborhoods)
+  double contact_distance = 0.5;  // particles within this many Δx of a wall are in contact
+  int reorder_interval = 50;      // steps between storage reorderings in cell order (0: never)
+};
+
+// Thrown when a step produced non-finite positions or velocities.
+struct DivergenceError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum Pass : int {
+  kNeighbors = 0,
+  kVolume,
+  kCorrection,
+  kStress,
+  kMomentum,
+  kBoundary,
+  kDeformation,
+  kAdvection,
+  kCheck,
+  kPassCount
+};
+inline const char* pass_name(int p) {
+  static const char* names[kPassCount] = {"neighbors", "volume", "correction", "stress",
+                                          "momentum",  "boundary", "deformation",
+                                          "advection", "check"};
+  return names[p];
+}
+
+template <int Dim>
+class Solver {
+ public:
+  Solver(const SolverParams& params, const PeriodicBox<Dim>& domain, const Vec<Dim>& gravity);
+
+  int add_material(const MaterialParams& m);
+  void add_particles(const std::vector<Vec<Dim>>& x, const std::vector<double>& V,
+                     const std::vector<Vec<Dim>>& u, int material);
+  int add_collider(const Collider<Dim>& c);
+  void set_walls(bool enabled, Contact contact, double friction);
+
+  // Largest stable step for the current state (CFL, viscosity, gravity, user maximum).
+  double stable_dt() const;
+  // One step of size dt; dt ≤ 0 takes stable_dt().
+  double step(double dt = 0.0);
+  // Steps until time `until`, the last step shortened to land on it. Returns steps taken.
+  Index advance(double until);
+  // Passes 1–3 without moving anything: internal force f_i = −Σ_j σ_j ∇N_i(x_j) V_j and
+  // lumped mass, into force() and lumped_mass() (for conservation checks).
+  void compute_forces();
+
+  ParticleData<Dim>& particles() { return p_; }
+  const ParticleData<Dim>& particles() const { return p_; }
+  std::vector<Vec<Dim>>& force() { return force_; }
+  std::vector<double>& lumped_mass() { return lumped_; }
+  std::vector<double>& pressure() { return pressure_; }
+  std::vector<Collider<Dim>>& colliders() { return colliders_; }
+  const std::vector<MaterialParams>& materials() const { return materials_; }
+  const SolverParams& params() const { return params_; }
+  const NeighborList& neighbors() const { return neighbors_; }
+  Index ghost_count() const { return ghosts_.size(); }
+  double time() const { return time_; }
+  void set_time(double t) { time_ = t; }
+  Index steps() const { return steps_; }
+  double last_dt() const { return last_dt_; }
+  const std::array<double, kPassCount>& timings() const { return timings_; }
+  void reset_timings() { timings_.fill(0.0); }
+
+ private:
+  // 1. neighbors, volumes, correction b and ∂b
+  void neighbor_pass();
+  void volume_pass();
+  void correction_pass();
+  // 2. stress from F and L
+  void stress_pass();
+  // 3. acceleration from stress, velocity update, boundary conditions
+  void force_gather();
+  void momentum_pass(double dt);
+  void boundary_pass();
+  // 6. velocity gradient, interpolated velocity, F update
+  void deformation_pass(double dt);
+  // 7. position update and velocity blending
+  void advection_pass(double dt);
+  void check_pass();
+
+  // Applies every contact condition to velocity v of a particle at x.
+  Vec<Dim> constrain(const Vec<Dim>& x, Vec<Dim> v) const;
+
+  SolverParams params_;
+  PeriodicBox<Dim> domain_;
+  DomainWalls<Dim> walls_;
+  Vec<Dim> gravity_;
+  CorrectionParams correction_params_;
+  std::vector<MaterialParams> materials_;
+  std::vector<Collider<Dim>> colliders_;
+  ParticleData<Dim> p_;
+
+  // Rows and work arrays cover the real particles [0, n) followed by the wall ghosts;
+  // gathers read neighbors from the work arrays.
+  WallGhosts<Dim> ghosts_;
+  std::vector<Vec<Dim>> wx_, wu_;
+  std::vector<double> wV_, wV0_, wm_;
+  std::vector<Mat<Dim>> wsigma_;
+  void fill_ghosts_volume();
+  void fill_ghosts_velocity();
+
+  NeighborGrid<Dim> grid_;
+  NeighborList neighbors_;
+  CorrectionCache<Dim> cache_;
+  std::vector<Vec<Dim>> force_, uh_;
+  std::vector<double> lumped_, pressure_;
+
+  double time_ = 0.0, last_dt_ = 0.0;
+  Index steps_ = 0;
+  std::array<double, kPassCount> timings_{};
+};
+
+}  // namespace mlsrk

@@ -1,0 +1,129 @@
+#pragma once
+// Mirror ghosts at walls and colliders. The nodal-integrated weak form is traction-free
+// wherever a neighborhood is one-sided, so a wall represented only by a velocity
+// condition leaves a spurious boundary traction on the first particle rows (the second
+// row of a resting column is pushed up at ~g·H/Δx). Each particle within 2·support of a
+// wall therefore gets a mirror image behind it (position reflected across the tangent
+// plane, stress R σ Rᵀ, velocity reflected for slip/separate, reversed for sticky) that
+// takes part in every neighborhood: particles near walls see full neighborhoods and the
+// wall pushes back with the fluid's own pressure. Corners of the domain box get the
+// composite images. Images are rebuilt every step from the particles they mirror.
+#include <vector>
+
+#include "mlsrk/collider.hpp"
+#include "mlsrk/particles.hpp"
+
+namespace mlsrk {
+
+template <int Dim>
+struct WallGhosts {
+  std::vector<Index> source;        // mirrored particle
+  std::vector<Vec<Dim>> x;          // ghost position
+  std::vector<Mat<Dim>> reflection; // R (orthogonal, symmetric for one reflection)
+  std::vector<Vec<Dim>> wall_velocity;
+  std::vector<std::uint8_t> sticky;
+  // Ghosts [0, near) mirror particles within one support of the wall: only these can be
+  // neighbors of real particles, so only these need a correction of their own.
+  Index near = 0;
+
+  Index size() const { return static_cast<Index>(source.size()); }
+
+  Vec<Dim> velocity(Index k, const Vec<Dim>& u) const {
+    const Vec<Dim> rel = u - wall_velocity[k];
+    return wall_velocity[k] + (sticky[k] ? Vec<Dim>(-rel) : Vec<Dim>(reflection[k] * rel));
+  }
+  Mat<Dim> stress(Index k, const Mat<Dim>& s) const {
+    return reflection[k] * s * reflection[k].transpose();
+  }
+
+  void build(const std::vector<Vec<Dim>>& xs, const std::vector<Collider<Dim>>& colliders,
+             const DomainWalls<Dim>& walls, const PeriodicBox<Dim>& domain, double support);
+};
+
+template <int Dim>
+void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
+                            const std::vector<Collider<Dim>>& colliders,
+                            const DomainWalls<Dim>& walls, const PeriodicBox<Dim>& domain,
+                            double support) {
+  const Index n = static_cast<Index>(xs.size());
+  const double range = 2.0 * support;
+  struct Image {
+    Vec<Dim> x;
+    Mat<Dim> R;
+    Vec<Dim> v;
+    bool sticky, near;
+  };
+  // Calls emit(image) for every image of particle i, in a fixed order.
+  auto images_of = [&](Index i, auto&& emit) {
+    const Vec<Dim> xi = xs[i];
+    if (walls.enabled) {
+      int axes[Dim], count = 0;
+      double mirror[Dim];
+      bool near_axis[Dim];
+      for (int k = 0; k < Dim; ++k) {
+        if (walls.box.periodic[k]) continue;
+        const double dlo = xi[k] - walls.box.lo[k], dhi = walls.box.hi[k] - xi[k];
+        const double d = std::min(dlo, dhi);
+        if (d >= range) continue;
+        axes[count] = k;
+        mirror[count] = dlo <= dhi ? 2.0 * walls.box.lo[k] - xi[k] : 2.0 * walls.box.hi[k] - xi[k];
+        near_axis[count] = d < support;
+        ++count;
+      }
+      for (int subset = 1; subset < (1 << count); ++subset) {
+        Image im{xi, Mat<Dim>::Identity(), Vec<Dim>::Zero(), walls.contact == Contact::Sticky, true};
+        for (int s = 0; s < count; ++s)
+          if (subset & (1 << s)) {
+            im.x[axes[s]] = mirror[s];
+            im.R(axes[s], axes[s]) = -1.0;
+            im.near = im.near && near_axis[s];
+          }
+        emit(im);
+      }
+    }
+    for (const auto& c : colliders) {
+      Vec<Dim> nrm;
+      const double phi = c.distance(xi, nrm);
+      if (phi >= range || phi < 0.0) continue;
+      Image im{domain.wrap(xi - 2.0 * phi * nrm),
+               Mat<Dim>(Mat<Dim>::Identity() - 2.0 * nrm * nrm.transpose()), c.velocity,
+               c.contact == Contact::Sticky, phi < support};
+      emit(im);
+    }
+  };
+
+  // Count near and far images per particle, then fill: deterministic for any thread count.
+  std::vector<Index> near_count(static_cast<size_t>(n) + 1, 0), far_count(static_cast<size_t>(n) + 1, 0);
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    Index a = 0, b = 0;
+    images_of(i, [&](const Image& im) { (im.near ? a : b)++; });
+    near_count[i + 1] = a;
+    far_count[i + 1] = b;
+  }
+  for (Index i = 0; i < n; ++i) {
+    near_count[i + 1] += near_count[i];
+    far_count[i + 1] += far_count[i];
+  }
+  near = near_count[n];
+  const Index total = near + far_count[n];
+  source.resize(static_cast<size_t>(total));
+  x.resize(static_cast<size_t>(total));
+  reflection.resize(static_cast<size_t>(total));
+  wall_velocity.resize(static_cast<size_t>(total));
+  sticky.resize(static_cast<size_t>(total));
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    Index a = near_count[i], b = near + far_count[i];
+    images_of(i, [&](const Image& im) {
+      const Index k = im.near ? a++ : b++;
+      source[k] = i;
+      x[k] = im.x;
+      reflection[k] = im.R;
+      wall_velocity[k] = im.v;
+      sticky[k] = im.sticky ? 1 : 0;
+    });
+  }
+}
+
+}  // namespace mlsrk

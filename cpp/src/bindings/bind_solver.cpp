@@ -1,0 +1,182 @@
+// Bindings for the time stepper: mlsrk._core.Solver2d / Solver3d. Particle fields are
+// NumPy views into the solver's storage that keep the solver alive; they stay valid
+// until particles are added (storage may move then).
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "mlsrk/solver.hpp"
+#include "numpy_util.hpp"
+
+namespace mlsrk::bind {
+
+namespace {
+
+template <class T, int Rows, int Cols>
+py::array view_of(std::vector<Eigen::Matrix<double, Rows, Cols>>& v, py::handle owner) {
+  const auto n = static_cast<py::ssize_t>(v.size());
+  constexpr py::ssize_t d = sizeof(double);
+  double* data = v.empty() ? nullptr : v.data()->data();
+  if constexpr (Cols == 1) {
+    return py::array_t<double>({n, static_cast<py::ssize_t>(Rows)},
+                               {static_cast<py::ssize_t>(sizeof(v[0])), d}, data, owner);
+  } else {
+    // column-major block per particle: (r, c) at r + Rows·c
+    return py::array_t<double>({n, static_cast<py::ssize_t>(Rows), static_cast<py::ssize_t>(Cols)},
+                               {static_cast<py::ssize_t>(sizeof(v[0])), d, Rows * d}, data, owner);
+  }
+}
+
+template <class T>
+py::array scalar_view(std::vector<T>& v, py::handle owner) {
+  return py::array_t<T>({static_cast<py::ssize_t>(v.size())}, {static_cast<py::ssize_t>(sizeof(T))},
+                        v.data(), owner);
+}
+
+template <int Dim>
+Vec<Dim> vec_from(const std::vector<double>& v, const char* name) {
+  if (v.size() != Dim)
+    throw py::value_error(std::string(name) + " must have " + std::to_string(Dim) + " entries");
+  Vec<Dim> out;
+  for (int k = 0; k < Dim; ++k) out[k] = v[k];
+  return out;
+}
+
+template <int Dim>
+void bind_solver_dim(py::module_& m, const char* name) {
+  using S = Solver<Dim>;
+  py::class_<S>(m, name)
+      .def(py::init([](const SolverParams& params, const std::vector<double>& lo,
+                       const std::vector<double>& hi, const std::vector<bool>& periodic,
+                       const std::vector<double>& gravity) {
+             PeriodicBox<Dim> box;
+             box.lo = vec_from<Dim>(lo, "domain lo");
+             box.hi = vec_from<Dim>(hi, "domain hi");
+             if (periodic.size() != Dim) throw py::value_error("periodic must have Dim entries");
+             for (int k = 0; k < Dim; ++k) box.periodic[k] = periodic[k];
+             return new S(params, box, vec_from<Dim>(gravity, "gravity"));
+           }),
+           py::arg("params"), py::arg("lo"), py::arg("hi"), py::arg("periodic"), py::arg("gravity"))
+      .def("add_material", &S::add_material, py::arg("material"))
+      .def("add_particles",
+           [](S& s, const DoubleArray& x, const DoubleArray& V, const DoubleArray& u, int mat) {
+             auto xs = points_from<Dim>(x, "positions");
+             auto us = points_from<Dim>(u, "velocities");
+             if (V.ndim() != 1 || V.shape(0) != static_cast<py::ssize_t>(xs.size()))
+               throw py::value_error("volumes must have shape (n,)");
+             std::vector<double> Vs(V.data(), V.data() + V.shape(0));
+             s.add_particles(xs, Vs, us, mat);
+           },
+           py::arg("positions"), py::arg("volumes"), py::arg("velocities"), py::arg("material"))
+      .def("add_collider", &S::add_collider, py::arg("collider"))
+      .def("set_walls", &S::set_walls, py::arg("enabled"), py::arg("contact"), py::arg("friction"))
+      .def("stable_dt", &S::stable_dt)
+      .def("step", [](S& s, double dt) {
+             py::gil_scoped_release release;
+             return s.step(dt);
+           }, py::arg("dt") = 0.0)
+      .def("advance", [](S& s, double until) {
+             py::gil_scoped_release release;
+             return s.advance(until);
+           }, py::arg("until"))
+      .def("compute_forces", [](S& s) {
+             py::gil_scoped_release release;
+             s.compute_forces();
+           })
+      .def_property_readonly("size", [](const S& s) { return s.particles().size(); })
+      .def_property_readonly("time", &S::time)
+      .def("set_time", &S::set_time)
+      .def_property_readonly("steps", &S::steps)
+      .def_property_readonly("last_dt", &S::last_dt)
+      .def_property_readonly("nnz", [](const S& s) { return s.neighbors().nnz(); })
+      .def_property_readonly("timings", [](const S& s) {
+             py::dict d;
+             for (int p = 0; p < kPassCount; ++p) d[pass_name(p)] = s.timings()[p];
+             return d;
+           })
+      .def("reset_timings", &S::reset_timings)
+      .def("collider", [](S& s, int k) { return s.colliders().at(k); })
+      .def("set_collider", [](S& s, int k, const Collider<Dim>& c) { s.colliders().at(k) = c; })
+      .def_property_readonly("positions", [](py::object self) { return view_of<double>(self.cast<S&>().particles().x, self); })
+      .def_property_readonly("velocities", [](py::object self) { return view_of<double>(self.cast<S&>().particles().u, self); })
+      .def_property_readonly("F", [](py::object self) { return view_of<double>(self.cast<S&>().particles().F, self); })
+      .def_property_readonly("stress", [](py::object self) { return view_of<double>(self.cast<S&>().particles().sigma, self); })
+      .def_property_readonly("velocity_gradient", [](py::object self) { return view_of<double>(self.cast<S&>().particles().L, self); })
+      .def_property_readonly("volumes", [](py::object self) { return scalar_view(self.cast<S&>().particles().V, self); })
+      .def_property_readonly("rest_volumes", [](py::object self) { return scalar_view(self.cast<S&>().particles().V0, self); })
+      .def_property_readonly("masses", [](py::object self) { return scalar_view(self.cast<S&>().particles().m, self); })
+      .def_property_readonly("material", [](py::object self) { return scalar_view(self.cast<S&>().particles().material, self); })
+      .def_property_readonly("ids", [](py::object self) { return scalar_view(self.cast<S&>().particles().id, self); })
+      .def_property_readonly("force", [](py::object self) { return view_of<double>(self.cast<S&>().force(), self); })
+      .def_property_readonly("lumped_mass", [](py::object self) { return scalar_view(self.cast<S&>().lumped_mass(), self); })
+      .def_property_readonly("pressure", [](py::object self) { return scalar_view(self.cast<S&>().pressure(), self); });
+
+  py::class_<Collider<Dim>>(m, (std::string("Collider") + std::to_string(Dim) + "d").c_str())
+      .def(py::init<>())
+      .def_readwrite("shape", &Collider<Dim>::shape)
+      .def_readwrite("contact", &Collider<Dim>::contact)
+      .def_readwrite("friction", &Collider<Dim>::friction)
+      .def_readwrite("inside_out", &Collider<Dim>::inside_out)
+      .def_readwrite("center", &Collider<Dim>::center)
+      .def_readwrite("normal", &Collider<Dim>::normal)
+      .def_readwrite("half", &Collider<Dim>::half)
+      .def_readwrite("radius", &Collider<Dim>::radius)
+      .def_readwrite("half_height", &Collider<Dim>::half_height)
+      .def_readwrite("axis", &Collider<Dim>::axis)
+      .def_readwrite("velocity", &Collider<Dim>::velocity)
+      .def("distance", [](const Collider<Dim>& c, const std::vector<double>& x) {
+        Vec<Dim> n;
+        const double phi = c.distance(vec_from<Dim>(x, "x"), n);
+        return py::make_tuple(phi, std::vector<double>(n.data(), n.data() + Dim));
+      });
+}
+
+}  // namespace
+
+void bind_solver(py::module_& m) {
+  py::register_exception<DivergenceError>(m, "DivergenceError", PyExc_RuntimeError);
+
+  py::enum_<MaterialKind>(m, "MaterialKind")
+      .value("Fluid", MaterialKind::Fluid)
+      .value("NeoHookean", MaterialKind::NeoHookean);
+  py::enum_<ColliderShape>(m, "ColliderShape")
+      .value("Plane", ColliderShape::Plane)
+      .value("Box", ColliderShape::Box)
+      .value("Sphere", ColliderShape::Sphere)
+      .value("Cylinder", ColliderShape::Cylinder);
+  py::enum_<Contact>(m, "Contact")
+      .value("Sticky", Contact::Sticky)
+      .value("Slip", Contact::Slip)
+      .value("Separate", Contact::Separate);
+
+  py::class_<MaterialParams>(m, "MaterialParams")
+      .def(py::init<>())
+      .def_readwrite("kind", &MaterialParams::kind)
+      .def_readwrite("density", &MaterialParams::density)
+      .def_readwrite("bulk_modulus", &MaterialParams::bulk_modulus)
+      .def_readwrite("gamma", &MaterialParams::gamma)
+      .def_readwrite("volume_relaxation", &MaterialParams::volume_relaxation)
+      .def_readwrite("tension", &MaterialParams::tension)
+      .def_readwrite("mu", &MaterialParams::mu)
+      .def_readwrite("lambda_", &MaterialParams::lambda)
+      .def_readwrite("viscosity", &MaterialParams::viscosity)
+      .def_readwrite("bulk_viscosity", &MaterialParams::bulk_viscosity)
+      .def("sound_speed", &MaterialParams::sound_speed);
+
+  py::class_<SolverParams>(m, "SolverParams")
+      .def(py::init<>())
+      .def_readwrite("spacing", &SolverParams::spacing)
+      .def_readwrite("kernel_scale", &SolverParams::kernel_scale)
+      .def_readwrite("regularization", &SolverParams::regularization)
+      .def_readwrite("guard", &SolverParams::guard)
+      .def_readwrite("blending", &SolverParams::blending)
+      .def_readwrite("cfl", &SolverParams::cfl)
+      .def_readwrite("dt_max", &SolverParams::dt_max)
+      .def_readwrite("mass_floor", &SolverParams::mass_floor)
+      .def_readwrite("contact_distance", &SolverParams::contact_distance)
+      .def_readwrite("reorder_interval", &SolverParams::reorder_interval);
+
+  bind_solver_dim<2>(m, "Solver2d");
+  bind_solver_dim<3>(m, "Solver3d");
+}
+
+}  // namespace mlsrk::bind

@@ -1,0 +1,409 @@
+#include "mlsrk/solver.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace mlsrk {
+
+namespace {
+// Adds the wall time of its scope to one pass's total.
+class PassTimer {
+ public:
+  explicit PassTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~PassTimer() {
+    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+template <int Dim>
+double pow_d(double v) {
+  double r = 1.0;
+  for (int k = 0; k < Dim; ++k) r *= v;
+  return r;
+}
+}  // namespace
+
+template <int Dim>
+Solver<Dim>::Solver(const SolverParams& params, const PeriodicBox<Dim>& domain,
+                    const Vec<Dim>& gravity)
+    : params_(params), domain_(domain), gravity_(gravity) {
+  walls_.box = domain;
+  correction_params_.a = params.kernel_scale * params.spacing;
+  correction_params_.regularization = params.regularization;
+  correction_params_.guard = params.guard;
+}
+
+template <int Dim>
+int Solver<Dim>::add_material(const MaterialParams& m) {
+  materials_.push_back(m);
+  return static_cast<int>(materials_.size()) - 1;
+}
+
+template <int Dim>
+void Solver<Dim>::add_particles(const std::vector<Vec<Dim>>& x, const std::vector<double>& V,
+                                const std::vector<Vec<Dim>>& u, int material) {
+  if (material < 0 || material >= static_cast<int>(materials_.size()))
+    throw std::invalid_argument("unknown material index " + std::to_string(material));
+  const double rho = materials_[material].density;
+  for (size_t i = 0; i < x.size(); ++i) p_.append(domain_.wrap(x[i]), u[i], V[i], rho, material);
+}
+
+template <int Dim>
+int Solver<Dim>::add_collider(const Collider<Dim>& c) {
+  colliders_.push_back(c);
+  return static_cast<int>(colliders_.size()) - 1;
+}
+
+template <int Dim>
+void Solver<Dim>::set_walls(bool enabled, Contact contact, double friction) {
+  walls_.enabled = enabled;
+  walls_.contact = contact;
+  walls_.friction = friction;
+}
+
+template <int Dim>
+double Solver<Dim>::stable_dt() const {
+  double c_max = 0.0, nu_max = 0.0;
+  for (const auto& m : materials_) {
+    c_max = std::max(c_max, m.sound_speed());
+    nu_max = std::max(nu_max, std::max(m.viscosity, m.bulk_viscosity) / m.density);
+  }
+  double u_max = 0.0;
+  const Index n = p_.size();
+#pragma omp parallel for reduction(max : u_max) schedule(static)
+  for (Index i = 0; i < n; ++i) u_max = std::max(u_max, p_.u[i].norm());
+  const double h = params_.spacing;
+  double dt = params_.dt_max;
+  if (c_max + u_max > 0.0) dt = std::min(dt, params_.cfl * h / (c_max + u_max));
+  // Explicit diffusion: Δt ≤ Δx² / (2 d ν), with a safety factor.
+  if (nu_max > 0.0) dt = std::min(dt, 0.5 * h * h / (2.0 * Dim * nu_max));
+  const double g = gravity_.norm();
+  if (g > 0.0) dt = std::min(dt, 0.25 * std::sqrt(h / g));
+  return dt;
+}
+
+template <int Dim>
+double Solver<Dim>::step(double dt) {
+  if (!(dt > 0.0)) dt = stable_dt();
+  neighbor_pass();
+  volume_pass();
+  correction_pass();
+  stress_pass();
+  momentum_pass(dt);
+  boundary_pass();
+  deformation_pass(dt);
+  advection_pass(dt);
+  for (auto& c : colliders_) c.advance(dt);
+  time_ += dt;
+  ++steps_;
+  last_dt_ = dt;
+  check_pass();
+  return dt;
+}
+
+template <int Dim>
+Index Solver<Dim>::advance(double until) {
+  Index taken = 0;
+  // A step within 1e-9 of `until` (relative) would be a round-off sliver: fold it in.
+  while (time_ < until * (1.0 - 1e-12) - 1e-15) {
+    double dt = stable_dt();
+    if (time_ + dt * (1.0 + 1e-9) >= until) dt = until - time_;
+    step(dt);
+    ++taken;
+  }
+  return taken;
+}
+
+template <int Dim>
+void Solver<Dim>::compute_forces() {
+  neighbor_pass();
+  volume_pass();
+  correction_pass();
+  stress_pass();
+  force_gather();
+}
+
+template <int Dim>
+void Solver<Dim>::neighbor_pass() {
+  PassTimer timer(timings_[kNeighbors]);
+  const Index n = p_.size();
+  const double support = kKernelSupport * correction_params_.a;
+  // Cell order keeps neighbors close in memory.
+  if (params_.reorder_interval > 0 && steps_ % params_.reorder_interval == 0) {
+    grid_.build(p_.x.data(), n, support, domain_);
+    p_.permute(grid_.order());
+  }
+  ghosts_.build(p_.x, colliders_, walls_, domain_, support);
+  const Index total = n + ghosts_.size();
+  wx_.resize(static_cast<size_t>(total));
+  wV0_.resize(static_cast<size_t>(total));
+  wm_.resize(static_cast<size_t>(total));
+#pragma omp parallel for schedule(static)
+  for (Index k = 0; k < total; ++k) {
+    const Index src = k < n ? k : ghosts_.source[k - n];
+    wx_[k] = k < n ? p_.x[k] : ghosts_.x[k - n];
+    wV0_[k] = p_.V0[src];
+    wm_[k] = p_.m[src];
+  }
+  grid_.build(wx_.data(), total, support, domain_);
+  build_neighbor_list(grid_, wx_.data(), total, support, neighbors_);
+}
+
+template <int Dim>
+void Solver<Dim>::volume_pass() {
+  PassTimer timer(timings_[kVolume]);
+  const Index n = p_.size();
+  const double inv_a = 1.0 / correction_params_.a;
+  const double inv_ad = 1.0 / pow_d<Dim>(correction_params_.a);
+  const Mat<Dim> I = Mat<Dim>::Identity();
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    const MaterialParams& mat = materials_[p_.material[i]];
+    double J = p_.F[i].determinant();
+    if (mat.kind != MaterialKind::Fluid) {
+      p_.V[i] = p_.V0[i] * J;
+      continue;
+    }
+    if (mat.volume_relaxation > 0.0) {
+      // Volume correction (DESIGN.md §2): V_i = V0_i / Σ_j V0_j W_ij, W = Φ/a^d (that is
+      // 1/Σ_j W_ij for equal volumes, and right for mixed rest volumes too).
+      double sum = 0.0;
+      Vec<Dim> first = Vec<Dim>::Zero();
+      for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+        const Index j = neighbors_.indices[s];
+        const Vec<Dim> r = domain_.displacement(p_.x[i], wx_[j]) * inv_a;
+        const double w = wV0_[j] * kernel_value<Dim>(r);
+        sum += w;
+        first += w * r;
+      }
+      // The sum undercounts wherever the neighborhood is one-sided (free surfaces, walls,
+      // which have no particles), so it is trusted only where the neighborhood is full:
+      // its normalized first moment |Σ W r|/Σ W is ~0 inside and ~0.47 a at a flat
+      // boundary. Between 0.1 and 0.25 the corrected J blends into the F-based J.
+      const double offset = first.norm() / sum;
+      const double t = std::clamp((0.25 - offset) / 0.15, 0.0, 1.0);
+      const double weight = t * t * (3.0 - 2.0 * t);
+      // Relaxation rather than replacement: J_F carries the acoustics (continuity), the
+      // configuration estimate removes its slow drift over ~1/rate steps. Replacing J
+      // outright makes the blend zone under a free surface a pressure step.
+      if (weight > 0.0) {
+        const double J_sum = 1.0 / (sum * inv_ad);
+        J *= std::pow(J_sum / J, weight * mat.volume_relaxation);
+      }
+    }
+    // A liquid without tension does not expand: a particle with J > 1 has separated from
+    // its neighbors and keeps its rest volume.
+    if (!mat.tension) J = std::min(J, 1.0);
+    // F̃ = (V_i / (V0_i J))^{1/d} F with F volumetric for fluids: F̃ = J̃^{1/d} I.
+    p_.F[i] = std::pow(J, 1.0 / Dim) * I;
+    p_.V[i] = p_.V0[i] * J;
+  }
+  fill_ghosts_volume();
+}
+
+template <int Dim>
+void Solver<Dim>::fill_ghosts_volume() {
+  const Index n = p_.size(), total = n + ghosts_.size();
+  wV_.resize(static_cast<size_t>(total));
+#pragma omp parallel for schedule(static)
+  for (Index k = 0; k < total; ++k) wV_[k] = p_.V[k < n ? k : ghosts_.source[k - n]];
+}
+
+template <int Dim>
+void Solver<Dim>::fill_ghosts_velocity() {
+  const Index n = p_.size(), total = n + ghosts_.size();
+  wu_.resize(static_cast<size_t>(total));
+#pragma omp parallel for schedule(static)
+  for (Index k = 0; k < total; ++k)
+    wu_[k] = k < n ? p_.u[k] : ghosts_.velocity(k - n, p_.u[ghosts_.source[k - n]]);
+}
+
+template <int Dim>
+void Solver<Dim>::correction_pass() {
+  PassTimer timer(timings_[kCorrection]);
+  const Index total = static_cast<Index>(wx_.size());
+  compute_correction<Dim>(correction_params_, domain_, wx_.data(), total, wx_.data(), wV_.data(),
+                          neighbors_, cache_);
+}
+
+template <int Dim>
+void Solver<Dim>::stress_pass() {
+  PassTimer timer(timings_[kStress]);
+  const Index n = p_.size();
+  pressure_.resize(static_cast<size_t>(n));
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    p_.sigma[i] = cauchy_stress<Dim>(materials_[p_.material[i]], p_.F[i], p_.L[i]);
+    pressure_[i] = -p_.sigma[i].trace() / Dim;
+  }
+  const Index total = n + ghosts_.size();
+  wsigma_.resize(static_cast<size_t>(total));
+#pragma omp parallel for schedule(static)
+  for (Index k = 0; k < total; ++k) {
+    if (k < n) {
+      wsigma_[k] = p_.sigma[k];
+      continue;
+    }
+    // Mirrored stress plus the hydrostatic difference across the wall, ∇p = ρg
+    // (Adami et al. 2012), so that a column at rest is in balance up to its first row.
+    const Index src = ghosts_.source[k - n];
+    const double rho = p_.m[src] / p_.V[src];
+    // Only the compressive side: a ghost above a particle (a ceiling) would otherwise
+    // pull it up with a tension that no liquid has.
+    const double shift = std::max(0.0, rho * gravity_.dot(ghosts_.x[k - n] - p_.x[src]));
+    wsigma_[k] = ghosts_.stress(k - n, p_.sigma[src]) - shift * Mat<Dim>::Identity();
+  }
+}
+
+template <int Dim>
+void Solver<Dim>::force_gather() {
+  const Index n = p_.size();
+  const double inv_a = 1.0 / correction_params_.a;
+  force_.resize(static_cast<size_t>(n));
+  lumped_.resize(static_cast<size_t>(n));
+  // f_i = −Σ_j σ_j ∇N_i(x_j) V_j,  M_i = Σ_j N_i(x_j) m_j   (DESIGN.md §2)
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    Vec<Dim> f = Vec<Dim>::Zero();
+    double mass = 0.0;
+    const Vec<Dim> xi = p_.x[i];
+    const double Vi = p_.V[i];
+    for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+      const Index j = neighbors_.indices[s];
+      const Vec<Dim> r = domain_.displacement(wx_[j], xi) * inv_a;  // (x_i − x_j)/a
+      Vec<Dim> grad;
+      const double N = shape_pair<Dim>(cache_.b[j], cache_.db[j], r, Vi, inv_a, grad);
+      f.noalias() -= wsigma_[j] * grad * wV_[j];
+      mass += N * wm_[j];
+    }
+    force_[i] = f;
+    lumped_[i] = mass;
+  }
+}
+
+template <int Dim>
+void Solver<Dim>::momentum_pass(double dt) {
+  PassTimer timer(timings_[kMomentum]);
+  force_gather();
+  const Index n = p_.size();
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    // Guard: where the neighborhood is thin the lumped row sum can be tiny or negative.
+    const double mass = std::max(lumped_[i], params_.mass_floor * p_.m[i]);
+    p_.u[i] += (force_[i] / mass + gravity_) * dt;
+  }
+}
+
+template <int Dim>
+Vec<Dim> Solver<Dim>::constrain(const Vec<Dim>& x, Vec<Dim> v) const {
+  const double contact = params_.contact_distance * params_.spacing;
+  Vec<Dim> n;
+  for (const auto& c : colliders_)
+    if (c.distance(x, n) < contact) v = c.apply(v, n);
+  if (walls_.enabled && walls_.distance(x, n) < contact) v = walls_.as_collider().apply(v, n);
+  return v;
+}
+
+template <int Dim>
+void Solver<Dim>::boundary_pass() {
+  PassTimer timer(timings_[kBoundary]);
+  const Index n = p_.size();
+  if (!colliders_.empty() || walls_.enabled) {
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) p_.u[i] = constrain(p_.x[i], p_.u[i]);
+  }
+  fill_ghosts_velocity();
+}
+
+template <int Dim>
+void Solver<Dim>::deformation_pass(double dt) {
+  PassTimer timer(timings_[kDeformation]);
+  const Index n = p_.size();
+  const double inv_a = 1.0 / correction_params_.a;
+  uh_.resize(static_cast<size_t>(n));
+  const Mat<Dim> I = Mat<Dim>::Identity();
+  // L_i = Σ_j u_j ⊗ ∇N_j(x_i) and u^h(x_i) = Σ_j N_j(x_i) u_j share one gather at x_i.
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    Mat<Dim> L = Mat<Dim>::Zero();
+    Vec<Dim> uh = Vec<Dim>::Zero();
+    const Vec<Dim> xi = p_.x[i];
+    for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+      const Index j = neighbors_.indices[s];
+      const Vec<Dim> r = domain_.displacement(xi, wx_[j]) * inv_a;  // (x_j − x_i)/a
+      Vec<Dim> grad;
+      const double N = shape_pair<Dim>(cache_.b[i], cache_.db[i], r, wV_[j], inv_a, grad);
+      L.noalias() += wu_[j] * grad.transpose();
+      uh.noalias() += N * wu_[j];
+    }
+    p_.L[i] = L;
+    uh_[i] = uh;
+    // F^{n+1} = (I + L Δt) F^n; fluids keep F volumetric.
+    Mat<Dim> F = (I + dt * L) * p_.F[i];
+    if (materials_[p_.material[i]].kind == MaterialKind::Fluid)
+      F = std::pow(std::abs(F.determinant()), 1.0 / Dim) * I;
+    p_.F[i] = F;
+  }
+}
+
+template <int Dim>
+void Solver<Dim>::advection_pass(double dt) {
+  PassTimer timer(timings_[kAdvection]);
+  const Index n = p_.size();
+  const double alpha = params_.blending;
+  const bool constrained = !colliders_.empty() || walls_.enabled;
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    Vec<Dim> uh = uh_[i];
+    if (constrained) uh = constrain(p_.x[i], uh);
+    Vec<Dim> x = domain_.wrap(p_.x[i] + uh * dt);
+    if (constrained) {
+      // A particle that ended inside an obstacle is put back on its surface.
+      Vec<Dim> nrm;
+      for (const auto& c : colliders_) {
+        const double phi = c.distance(x, nrm);
+        if (phi < 0.0) x -= phi * nrm;
+      }
+      if (walls_.enabled) {
+        const double phi = walls_.distance(x, nrm);
+        if (phi < 0.0) x -= phi * nrm;
+      }
+    }
+    p_.x[i] = x;
+    p_.u[i] = alpha * p_.u[i] + (1.0 - alpha) * uh;
+  }
+}
+
+template <int Dim>
+void Solver<Dim>::check_pass() {
+  PassTimer timer(timings_[kCheck]);
+  const Index n = p_.size();
+  Index bad_count = 0;
+#pragma omp parallel for reduction(+ : bad_count) schedule(static)
+  for (Index i = 0; i < n; ++i)
+    if (!p_.x[i].allFinite() || !p_.u[i].allFinite()) ++bad_count;
+  if (bad_count == 0) return;
+  std::ostringstream msg;
+  msg << "simulation diverged at step " << steps_ << " (t = " << time_ << " s, dt = " << last_dt_
+      << " s): " << bad_count << " particle(s) with non-finite position or velocity, ids";
+  int listed = 0;
+  for (Index i = 0; i < n && listed < 10; ++i)
+    if (!p_.x[i].allFinite() || !p_.u[i].allFinite()) {
+      msg << ' ' << p_.id[i] << " (material " << p_.material[i] << ")";
+      ++listed;
+    }
+  if (bad_count > listed) msg << " ...";
+  msg << ". Try a smaller cfl or dt_max.";
+  throw DivergenceError(msg.str());
+}
+
+template class Solver<2>;
+template class Solver<3>;
+
+}  // namespace mlsrk

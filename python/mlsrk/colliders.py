@@ -1,0 +1,80 @@
+"""Colliders: obstacles given by a signed distance, static or moving with a prescribed
+velocity, and the contact condition they impose (sticky, slip, separate; Coulomb
+friction for slip and separate)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _core, _validate, shapes
+
+CONTACTS = {"sticky": _core.Contact.Sticky, "slip": _core.Contact.Slip,
+            "separate": _core.Contact.Separate}
+
+
+@dataclass(frozen=True)
+class Plane:
+    """Half-space {x : (x − point)·normal < 0} is solid; `normal` points into the free side."""
+
+    point: tuple
+    normal: tuple
+
+    def __post_init__(self):
+        n = np.asarray(self.normal, dtype=float)
+        if n.ndim != 1 or n.size not in (2, 3) or len(self.point) != n.size:
+            raise ValueError(f"Plane: point and normal must be 2 or 3 numbers each, got "
+                             f"{self.point!r}, {self.normal!r}")
+        if not np.linalg.norm(n) > 0:
+            raise ValueError(f"Plane: normal must be non-zero, got {self.normal!r}")
+
+    @property
+    def dim(self) -> int:
+        return len(self.point)
+
+
+def contact_of(name: str, parameter: str = "contact"):
+    try:
+        return CONTACTS[name]
+    except KeyError:
+        raise ValueError(f"{parameter} must be one of {sorted(CONTACTS)}, got {name!r}") from None
+
+
+def to_core(shape, dim: int, *, contact: str, friction: float, velocity, inside: bool):
+    """Translates a Plane or a Box/Sphere/Cylinder of mlsrk.shapes into a core collider."""
+    c = _core.Collider2d() if dim == 2 else _core.Collider3d()
+    c.contact = contact_of(contact)
+    c.friction = _validate.positive("friction", friction, allow_zero=True)
+    c.inside_out = bool(inside)
+    v = np.zeros(dim) if velocity is None else np.asarray(velocity, dtype=float)
+    if v.shape != (dim,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"velocity must be {dim} finite numbers, got {velocity!r}")
+    c.velocity = v
+    if getattr(shape, "dim", dim) != dim:
+        raise ValueError(f"collider is {shape.dim}D but the simulation is {dim}D")
+    if isinstance(shape, Plane):
+        n = np.asarray(shape.normal, dtype=float)
+        c.shape = _core.ColliderShape.Plane
+        c.center = np.asarray(shape.point, dtype=float)
+        c.normal = n / np.linalg.norm(n)
+    elif isinstance(shape, shapes.Box):
+        lo, hi = np.asarray(shape.lo, float), np.asarray(shape.hi, float)
+        c.shape = _core.ColliderShape.Box
+        c.center = 0.5 * (lo + hi)
+        c.half = 0.5 * (hi - lo)
+    elif isinstance(shape, shapes.Sphere):
+        c.shape = _core.ColliderShape.Sphere
+        c.center = np.asarray(shape.center, dtype=float)
+        c.radius = float(shape.radius)
+    elif isinstance(shape, shapes.Cylinder):
+        c.shape = _core.ColliderShape.Cylinder
+        c.center = np.asarray(shape.center, dtype=float)
+        c.radius = float(shape.radius)
+        if dim == 3:
+            c.half_height = 0.5 * float(shape.height)
+            c.axis = int(shape.axis)
+    else:
+        raise ValueError(f"collider shape must be mlsrk.Plane, Box, Sphere or Cylinder, got "
+                         f"{type(shape).__name__}")
+    return c

@@ -1,0 +1,408 @@
+"""mlsrk.Simulation: scene setup, stepping and state access. Python holds the scene
+description; the C++ solver holds the state and runs every loop over particles."""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core, _validate, colliders as _colliders, shapes as _shapes
+from .materials import Fluid, NeoHookean
+
+
+@dataclass
+class ParticleGroup:
+    """Particles added by one call of Simulation.add: their ids and material index."""
+
+    ids: np.ndarray
+    material_index: int
+
+
+@dataclass
+class RunSummary:
+    steps: int
+    frames: int
+    wall_seconds: float
+    simulated_seconds: float
+    timings: dict = field(default_factory=dict)
+    output: str | None = None
+
+    def __str__(self) -> str:
+        total = sum(self.timings.values()) or 1.0
+        passes = ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in self.timings.items() if v > 0)
+        rate = self.steps / self.wall_seconds if self.wall_seconds > 0 else float("nan")
+        out = f" -> {self.output}" if self.output else ""
+        return (f"{self.steps} steps, {self.frames} frames, {self.simulated_seconds:.4g} s simulated "
+                f"in {self.wall_seconds:.2f} s wall ({rate:.0f} steps/s){out}\n  passes: {passes}")
+
+
+class Simulation:
+    """A particle simulation in 2D or 3D.
+
+    dim: 2 or 3. spacing: particle spacing Δx (m, > 0), used for sampling shapes, the
+    kernel scale and the time step. domain: ((lo...), (hi...)) box (m); its walls are
+    colliders unless walls=None; without a domain the space is unbounded.
+    periodic: d booleans, periodic axes of the domain (no walls there).
+    gravity: d numbers (m/s²); default −9.81 along the last axis (y in 2D, z in 3D).
+    kernel_scale: a/Δx (> 0), support |x_i − x|_k < 2a. regularization: ε ≥ 0 of the
+    moment matrix. guard: conditioning guard (≥ 0). blending: α_b in [0, 1]
+    (1: no blending; lower damps noise). cfl: Courant factor in (0, 1]. dt_max: largest
+    time step (s). walls: "separate", "slip", "sticky" or None. wall_friction: Coulomb
+    μ ≥ 0. mass_floor: lumped-mass guard in (0, 1]. contact_distance: wall contact within
+    this many Δx (≥ 0). reorder_interval: steps between cell reorderings of storage
+    (0 = never). threads: OpenMP threads (default: all cores).
+    """
+
+    def __init__(self, dim: int = 2, spacing: float = 0.01, domain=None, *, periodic=None,
+                 gravity=None, kernel_scale: float = 1.0, regularization: float = 1e-3,
+                 guard: float = 1e-3, blending: float = 0.98, cfl: float = 0.4,
+                 dt_max: float = 1e-2, walls: str | None = "separate", wall_friction: float = 0.0,
+                 mass_floor: float = 0.5, contact_distance: float = 0.5,
+                 reorder_interval: int = 50, threads: int | None = None):
+        if dim not in (2, 3):
+            raise ValueError(f"dim must be 2 or 3, got {dim!r}")
+        self.dim = dim
+        self.spacing = _validate.positive("spacing", spacing)
+        p = _core.SolverParams()
+        p.spacing = self.spacing
+        p.kernel_scale = _validate.in_range("kernel_scale", kernel_scale, 0.0, 4.0, lo_open=True)
+        p.regularization = _validate.positive("regularization", regularization, allow_zero=True)
+        p.guard = _validate.positive("guard", guard, allow_zero=True)
+        p.blending = _validate.in_range("blending", blending, 0.0, 1.0)
+        p.cfl = _validate.in_range("cfl", cfl, 0.0, 1.0, lo_open=True)
+        p.dt_max = _validate.positive("dt_max", dt_max)
+        p.mass_floor = _validate.in_range("mass_floor", mass_floor, 0.0, 1.0, lo_open=True)
+        p.contact_distance = _validate.positive("contact_distance", contact_distance, allow_zero=True)
+        if int(reorder_interval) < 0:
+            raise ValueError(f"reorder_interval must be >= 0, got {reorder_interval!r}")
+        p.reorder_interval = int(reorder_interval)
+        self.params = p
+
+        per = [False] * dim if periodic is None else [bool(v) for v in periodic]
+        if len(per) != dim:
+            raise ValueError(f"periodic must have {dim} entries, got {periodic!r}")
+        if domain is None:
+            if any(per):
+                raise ValueError("periodic axes need a domain=((lo...), (hi...))")
+            lo, hi = [-1e9] * dim, [1e9] * dim
+            walls = None
+        else:
+            lo, hi = (np.asarray(v, dtype=float) for v in domain)
+            if lo.shape != (dim,) or hi.shape != (dim,) or not np.all(hi > lo):
+                raise ValueError(f"domain must be ((lo x {dim}), (hi x {dim})) with hi > lo, got {domain!r}")
+            lo, hi = lo.tolist(), hi.tolist()
+            a = p.kernel_scale * self.spacing
+            for k in range(dim):
+                if per[k] and hi[k] - lo[k] < 6 * a:
+                    raise ValueError(f"periodic axis {k}: domain length {hi[k] - lo[k]} must be >= 6a = {6 * a}")
+        self.domain = (tuple(lo), tuple(hi)) if domain is not None else None
+        self.periodic = tuple(per)
+        g = [0.0] * (dim - 1) + [-9.81] if gravity is None else [float(v) for v in gravity]
+        if len(g) != dim:
+            raise ValueError(f"gravity must have {dim} entries, got {gravity!r}")
+        self.gravity = tuple(g)
+        if threads is not None:
+            if int(threads) < 1:
+                raise ValueError(f"threads must be >= 1, got {threads!r}")
+            _core.set_num_threads(int(threads))
+        self.threads = _core.get_max_threads()
+
+        cls = _core.Solver2d if dim == 2 else _core.Solver3d
+        self._solver = cls(p, lo, hi, per, g)
+        if walls is None:
+            self._solver.set_walls(False, _core.Contact.Separate, 0.0)
+        else:
+            self._solver.set_walls(True, _colliders.contact_of(walls, "walls"),
+                                   _validate.positive("wall_friction", wall_friction, allow_zero=True))
+        self.walls = walls
+        self.materials: list = []
+        self._material_index: dict = {}
+        self._colliders: list = []
+        self._groups: list = []
+
+    # ---- scene -----------------------------------------------------------------------
+    def _material(self, material) -> int:
+        if not isinstance(material, (Fluid, NeoHookean)):
+            raise ValueError(f"material must be an mlsrk material (Fluid, NeoHookean), got {material!r}")
+        if material not in self._material_index:
+            self._material_index[material] = self._solver.add_material(material.to_core())
+            self.materials.append(material)
+        return self._material_index[material]
+
+    def add(self, shape, material, *, velocity=None, jitter: float = 0.0, seed: int = 0) -> ParticleGroup:
+        """Fills `shape` (mlsrk.Box, Sphere, Cylinder, ...) with particles on the lattice of
+        side `spacing` (jittered by up to jitter·spacing per axis) of `material`, with
+        initial `velocity` (d numbers, or a function of positions (n, d) -> (n, d))."""
+        if getattr(shape, "dim", self.dim) != self.dim:
+            raise ValueError(f"shape is {shape.dim}D but the simulation is {self.dim}D")
+        x, V = _shapes.sample(shape, self.spacing, jitter=jitter, seed=seed)
+        if len(x) == 0:
+            raise ValueError(f"shape {shape!r} holds no lattice point at spacing {self.spacing}")
+        return self.add_particles(x, V, material, velocity=velocity)
+
+    def add_particles(self, positions, volumes, material, *, velocity=None) -> ParticleGroup:
+        """Adds particles at given positions (n, d) with volumes (n,) or one number (m^d)."""
+        if self._solver.steps > 0:
+            raise ValueError("particles can only be added before the first step")
+        x = _validate.points("positions", positions, self.dim)
+        V = _validate.volumes("volumes", volumes, len(x))
+        if velocity is None:
+            u = np.zeros_like(x)
+        elif callable(velocity):
+            u = np.asarray(velocity(x.copy()), dtype=float)
+        else:
+            u = np.broadcast_to(np.asarray(velocity, dtype=float), x.shape).copy()
+        if u.shape != x.shape or not np.all(np.isfinite(u)):
+            raise ValueError(f"velocity must give finite values of shape {x.shape}, got {u.shape}")
+        k = self._material(material)
+        first = self._solver.size
+        self._solver.add_particles(x, V, np.ascontiguousarray(u), k)
+        group = ParticleGroup(np.arange(first, first + len(x)), k)
+        self._groups.append(group)
+        return group
+
+    def set_hydrostatic(self, group: ParticleGroup | None = None) -> None:
+        """Starts fluid particles (of `group`, or all) in hydrostatic equilibrium under
+        gravity: p = ρ|g|(h_top − h) with h the height against gravity and h_top half a
+        spacing above the group's highest particle; J follows from the equation of state.
+        Saves the acoustic transient of a column released from p = 0."""
+        g = np.asarray(self.gravity)
+        gn = np.linalg.norm(g)
+        if gn == 0:
+            return
+        up = -g / gn
+        groups = self._groups if group is None else [group]
+        where = np.empty(self.num_particles, dtype=np.int64)
+        where[self.ids] = np.arange(self.num_particles)
+        F = self.F
+        for grp in groups:
+            m = self.materials[grp.material_index]
+            if not isinstance(m, Fluid):
+                continue
+            k = where[grp.ids]
+            h = self.positions[k] @ up
+            p = m.density * gn * (h.max() + 0.5 * self.spacing - h)
+            J = (1.0 + m.gamma * p / m.bulk_modulus) ** (-1.0 / m.gamma)
+            F[k] = (J ** (1.0 / self.dim))[:, None, None] * np.eye(self.dim)
+
+    def add_collider(self, shape, *, contact: str = "slip", friction: float = 0.0, velocity=None,
+                     inside: bool = False) -> int:
+        """Adds an obstacle: mlsrk.Plane, or an mlsrk Box/Sphere/Cylinder (solid inside, or a
+        container holding the particles with inside=True). contact: "sticky", "slip" or
+        "separate"; friction: Coulomb μ ≥ 0; velocity: prescribed translation (m/s)."""
+        c = _colliders.to_core(shape, self.dim, contact=contact, friction=friction,
+                               velocity=velocity, inside=inside)
+        self._colliders.append((shape, contact, friction, velocity, inside))
+        return self._solver.add_collider(c)
+
+    # ---- stepping --------------------------------------------------------------------
+    def _check_ready(self):
+        if self._solver.size == 0:
+            raise ValueError("the simulation has no particles: call sim.add(...) first")
+
+    def stable_dt(self) -> float:
+        return self._solver.stable_dt()
+
+    def step(self, dt: float | None = None) -> float:
+        """One time step (adaptive when dt is None). Returns the step taken (s)."""
+        self._check_ready()
+        if dt is not None:
+            dt = _validate.positive("dt", dt)
+        return self._solver.step(0.0 if dt is None else dt)
+
+    def advance(self, until: float) -> int:
+        """Adaptive steps until time `until` (s), landing on it. Returns steps taken."""
+        self._check_ready()
+        return self._solver.advance(float(until))
+
+    def run(self, until: float, *, fps: float = 30.0, output: str | None = None,
+            progress: bool = True, fields=None) -> RunSummary:
+        """Runs to time `until` (s), writing a frame every 1/fps s (and at t = now) to the
+        HDF5 file `output` if given. Frames are flushed as they are written."""
+        self._check_ready()
+        until = _validate.positive("until", until)
+        fps = _validate.positive("fps", fps)
+        t0 = self.time
+        n_frames = max(1, int(np.floor((until - t0) * fps + 1e-9)))
+        times = [t0 + (k + 1) / fps for k in range(n_frames)]
+        if times[-1] < until - 1e-12:
+            times.append(until)
+        else:
+            times[-1] = until
+        writer = None
+        if output is not None:
+            from .output import FrameWriter
+            writer = FrameWriter(output, self.dim, attributes=self.describe())
+            self._write_frame(writer, fields)
+        bar = None
+        if progress:
+            from tqdm import tqdm
+            bar = tqdm(total=len(times), unit="frame", desc="mlsrk", leave=True)
+        steps0, wall0 = self.steps, _time.perf_counter()
+        self._solver.reset_timings()
+        try:
+            for t in times:
+                self._solver.advance(t)
+                if writer is not None:
+                    self._write_frame(writer, fields)
+                if bar is not None:
+                    bar.set_postfix(t=f"{self.time:.3f}s", steps=self.steps - steps0)
+                    bar.update(1)
+        finally:
+            if bar is not None:
+                bar.close()
+            if writer is not None:
+                writer.close()
+        return RunSummary(self.steps - steps0, len(times), _time.perf_counter() - wall0,
+                          self.time - t0, self.timings, output)
+
+    def frame_fields(self, fields=None) -> dict:
+        """Per-particle fields in id order, as written to results files."""
+        order = np.argsort(self.ids, kind="stable")
+        J = np.linalg.det(self.F)
+        all_fields = {
+            "velocity": self.velocities, "material": self.material_ids, "pressure": self.pressure,
+            "J": J, "volume": self.volumes, "stress": self.stress, "id": self.ids,
+        }
+        names = all_fields.keys() if fields is None else fields
+        return {k: np.ascontiguousarray(all_fields[k][order]) for k in names}
+
+    def _write_frame(self, writer, fields):
+        order = np.argsort(self.ids, kind="stable")
+        writer.write_frame(self.time, np.ascontiguousarray(self.positions[order]),
+                           self.frame_fields(fields))
+
+    def describe(self) -> dict:
+        return {
+            "dim": self.dim, "spacing": self.spacing, "domain": self.domain,
+            "periodic": self.periodic, "gravity": self.gravity,
+            "kernel_scale": self.params.kernel_scale, "regularization": self.params.regularization,
+            "blending": self.params.blending, "cfl": self.params.cfl, "dt_max": self.params.dt_max,
+            "walls": self.walls, "materials": [m.describe() for m in self.materials],
+            "particles": int(self._solver.size), "mlsrk_version": __import__("mlsrk").__version__,
+        }
+
+    # ---- state (NumPy views in storage order; see `ids`) ------------------------------
+    @property
+    def num_particles(self) -> int:
+        return self._solver.size
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(n, d) view. Storage is reordered in cell order during the run: use `ids` to
+        follow particles (ids[k] is the creation index of the particle stored at k)."""
+        return self._solver.positions
+
+    @property
+    def velocities(self) -> np.ndarray:
+        return self._solver.velocities
+
+    @property
+    def volumes(self) -> np.ndarray:
+        return self._solver.volumes
+
+    @property
+    def rest_volumes(self) -> np.ndarray:
+        return self._solver.rest_volumes
+
+    @property
+    def masses(self) -> np.ndarray:
+        return self._solver.masses
+
+    @property
+    def F(self) -> np.ndarray:
+        """(n, d, d) deformation gradients."""
+        return self._solver.F
+
+    @property
+    def stress(self) -> np.ndarray:
+        """(n, d, d) Cauchy stress of the last step (Pa)."""
+        return self._solver.stress
+
+    @property
+    def velocity_gradient(self) -> np.ndarray:
+        return self._solver.velocity_gradient
+
+    @property
+    def pressure(self) -> np.ndarray:
+        """(n,) −tr(σ)/d of the last step (Pa)."""
+        p = self._solver.pressure
+        return p if len(p) == self.num_particles else np.zeros(self.num_particles)
+
+    @property
+    def material_ids(self) -> np.ndarray:
+        return self._solver.material
+
+    @property
+    def ids(self) -> np.ndarray:
+        return self._solver.ids
+
+    @property
+    def time(self) -> float:
+        return self._solver.time
+
+    @property
+    def steps(self) -> int:
+        return self._solver.steps
+
+    @property
+    def last_dt(self) -> float:
+        return self._solver.last_dt
+
+    @property
+    def timings(self) -> dict:
+        """Wall seconds spent in each pass since the last reset (run() resets)."""
+        return dict(self._solver.timings)
+
+    def reset_timings(self) -> None:
+        self._solver.reset_timings()
+
+    def collider_position(self, k: int) -> np.ndarray:
+        return np.asarray(self._solver.collider(k).center)
+
+    # ---- diagnostics -----------------------------------------------------------------
+    def internal_forces(self) -> np.ndarray:
+        """f_i = −Σ_j σ_j ∇N_i(x_j) V_j at the current state (copy, storage order)."""
+        self._check_ready()
+        self._solver.compute_forces()
+        return np.array(self._solver.force)
+
+    def kinetic_energy(self) -> float:
+        return float(0.5 * np.sum(self.masses * np.sum(self.velocities ** 2, axis=1)))
+
+    def momentum(self) -> np.ndarray:
+        return np.sum(self.masses[:, None] * self.velocities, axis=0)
+
+    def angular_momentum(self, origin=None) -> np.ndarray:
+        """Σ m x × u about origin (a scalar in 2D)."""
+        x = self.positions - (0.0 if origin is None else np.asarray(origin))
+        mu = self.masses[:, None] * self.velocities
+        if self.dim == 2:
+            return np.array(np.sum(x[:, 0] * mu[:, 1] - x[:, 1] * mu[:, 0]))
+        return np.sum(np.cross(x, mu), axis=0)
+
+    def elastic_energy(self) -> float:
+        """Σ V0 ψ(F): Neo-Hookean ψ = μ/2 (tr FᵀF − d) − μ log J + λ/2 log² J; fluid
+        ψ = K/γ [(J^{1−γ} − 1)/(γ − 1) + J − 1] (the EOS's potential)."""
+        F, V0, mat = self.F, self.rest_volumes, self.material_ids
+        J = np.linalg.det(F)
+        total = 0.0
+        for k, m in enumerate(self.materials):
+            sel = mat == k
+            if not np.any(sel):
+                continue
+            Jk = J[sel]
+            if isinstance(m, NeoHookean):
+                tr = np.einsum("nij,nij->n", F[sel], F[sel])
+                lj = np.log(Jk)
+                psi = 0.5 * m.mu * (tr - self.dim) - m.mu * lj + 0.5 * m.lam * lj ** 2
+            else:
+                g = m.gamma
+                psi = m.bulk_modulus / g * ((Jk ** (1 - g) - 1) / (g - 1) + Jk - 1)
+            total += float(np.sum(V0[sel] * psi))
+        return total
+
+    def gravitational_energy(self) -> float:
+        return float(-np.sum(self.masses * (self.positions @ np.asarray(self.gravity))))
