@@ -47,11 +47,11 @@ int Solver<Dim>::add_material(const MaterialParams& m) {
 
 template <int Dim>
 void Solver<Dim>::add_particles(const std::vector<Vec<Dim>>& x, const std::vector<double>& V,
-                                const std::vector<Vec<Dim>>& u, int material) {
+                                const std::vector<Vec<Dim>>& u, int material, bool kinematic) {
   if (material < 0 || material >= static_cast<int>(materials_.size()))
     throw std::invalid_argument("unknown material index " + std::to_string(material));
   const double rho = materials_[material].density;
-  for (size_t i = 0; i < x.size(); ++i) p_.append(domain_.wrap(x[i]), u[i], V[i], rho, material);
+  for (size_t i = 0; i < x.size(); ++i) p_.append(domain_.wrap(x[i]), u[i], V[i], rho, material, kinematic);
 }
 
 template <int Dim>
@@ -295,6 +295,7 @@ void Solver<Dim>::momentum_pass(double dt) {
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     // Guard: where the neighborhood is thin the lumped row sum can be tiny or negative.
+    if (p_.kinematic[i]) continue;
     const double mass = std::max(lumped_[i], params_.mass_floor * p_.m[i]);
     p_.u[i] += (force_[i] / mass + gravity_) * dt;
   }
@@ -316,7 +317,8 @@ void Solver<Dim>::boundary_pass() {
   const Index n = p_.size();
   if (!colliders_.empty() || walls_.enabled) {
 #pragma omp parallel for schedule(static)
-    for (Index i = 0; i < n; ++i) p_.u[i] = constrain(p_.x[i], p_.u[i]);
+    for (Index i = 0; i < n; ++i)
+      if (!p_.kinematic[i]) p_.u[i] = constrain(p_.x[i], p_.u[i]);
   }
   fill_ghosts_velocity();
 }
@@ -360,6 +362,10 @@ void Solver<Dim>::advection_pass(double dt) {
   const bool constrained = !colliders_.empty() || walls_.enabled;
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
+    if (p_.kinematic[i]) {  // prescribed motion: no interpolation, no blending
+      p_.x[i] = domain_.wrap(p_.x[i] + p_.u[i] * dt);
+      continue;
+    }
     Vec<Dim> uh = uh_[i];
     if (constrained) uh = constrain(p_.x[i], uh);
     Vec<Dim> x = domain_.wrap(p_.x[i] + uh * dt);

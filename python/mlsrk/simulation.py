@@ -131,18 +131,22 @@ class Simulation:
             self.materials.append(material)
         return self._material_index[material]
 
-    def add(self, shape, material, *, velocity=None, jitter: float = 0.0, seed: int = 0) -> ParticleGroup:
+    def add(self, shape, material, *, velocity=None, jitter: float = 0.0, seed: int = 0,
+            kinematic: bool = False) -> ParticleGroup:
         """Fills `shape` (mlsrk.Box, Sphere, Cylinder, ...) with particles on the lattice of
         side `spacing` (jittered by up to jitter·spacing per axis) of `material`, with
-        initial `velocity` (d numbers, or a function of positions (n, d) -> (n, d))."""
+        initial `velocity` (d numbers, or a function of positions (n, d) -> (n, d)).
+        kinematic=True makes the particles move with their initial velocity forever (a
+        clamp when zero, a driver otherwise) while still carrying stress."""
         if getattr(shape, "dim", self.dim) != self.dim:
             raise ValueError(f"shape is {shape.dim}D but the simulation is {self.dim}D")
         x, V = _shapes.sample(shape, self.spacing, jitter=jitter, seed=seed)
         if len(x) == 0:
             raise ValueError(f"shape {shape!r} holds no lattice point at spacing {self.spacing}")
-        return self.add_particles(x, V, material, velocity=velocity)
+        return self.add_particles(x, V, material, velocity=velocity, kinematic=kinematic)
 
-    def add_particles(self, positions, volumes, material, *, velocity=None) -> ParticleGroup:
+    def add_particles(self, positions, volumes, material, *, velocity=None,
+                      kinematic: bool = False) -> ParticleGroup:
         """Adds particles at given positions (n, d) with volumes (n,) or one number (m^d)."""
         if self._solver.steps > 0:
             raise ValueError("particles can only be added before the first step")
@@ -158,7 +162,7 @@ class Simulation:
             raise ValueError(f"velocity must give finite values of shape {x.shape}, got {u.shape}")
         k = self._material(material)
         first = self._solver.size
-        self._solver.add_particles(x, V, np.ascontiguousarray(u), k)
+        self._solver.add_particles(x, V, np.ascontiguousarray(u), k, bool(kinematic))
         group = ParticleGroup(np.arange(first, first + len(x)), k)
         self._groups.append(group)
         return group

@@ -20,11 +20,14 @@ struct ParticleData {
   std::vector<Mat<Dim>> sigma;   // Cauchy stress of the last step
   std::vector<Mat<Dim>> L;       // velocity gradient ∂u_α/∂x_β of the last step
   std::vector<std::int32_t> material;
+  std::vector<std::uint8_t> kinematic;  // 1: moves with its prescribed velocity (clamps, drivers)
   std::vector<Index> id;         // index at creation; storage order changes on reordering
 
   Index size() const { return static_cast<Index>(x.size()); }
 
-  void append(const Vec<Dim>& xi, const Vec<Dim>& ui, double Vi, double rho, std::int32_t mat) {
+  void append(const Vec<Dim>& xi, const Vec<Dim>& ui, double Vi, double rho, std::int32_t mat,
+              bool is_kinematic = false) {
+    kinematic.push_back(is_kinematic ? 1 : 0);
     id.push_back(size());
     x.push_back(xi);
     u.push_back(ui);
@@ -49,6 +52,7 @@ struct ParticleData {
     permute_field(sigma, order);
     permute_field(L, order);
     permute_field(material, order);
+    permute_field(kinematic, order);
     permute_field(id, order);
   }
 

@@ -60,7 +60,7 @@ class Solver {
 
   int add_material(const MaterialParams& m);
   void add_particles(const std::vector<Vec<Dim>>& x, const std::vector<double>& V,
-                     const std::vector<Vec<Dim>>& u, int material);
+                     const std::vector<Vec<Dim>>& u, int material, bool kinematic = false);
   int add_collider(const Collider<Dim>& c);
   void set_walls(bool enabled, Contact contact, double friction);
 

@@ -58,15 +58,17 @@ void bind_solver_dim(py::module_& m, const char* name) {
            py::arg("params"), py::arg("lo"), py::arg("hi"), py::arg("periodic"), py::arg("gravity"))
       .def("add_material", &S::add_material, py::arg("material"))
       .def("add_particles",
-           [](S& s, const DoubleArray& x, const DoubleArray& V, const DoubleArray& u, int mat) {
+           [](S& s, const DoubleArray& x, const DoubleArray& V, const DoubleArray& u, int mat,
+              bool kinematic) {
              auto xs = points_from<Dim>(x, "positions");
              auto us = points_from<Dim>(u, "velocities");
              if (V.ndim() != 1 || V.shape(0) != static_cast<py::ssize_t>(xs.size()))
                throw py::value_error("volumes must have shape (n,)");
              std::vector<double> Vs(V.data(), V.data() + V.shape(0));
-             s.add_particles(xs, Vs, us, mat);
+             s.add_particles(xs, Vs, us, mat, kinematic);
            },
-           py::arg("positions"), py::arg("volumes"), py::arg("velocities"), py::arg("material"))
+           py::arg("positions"), py::arg("volumes"), py::arg("velocities"), py::arg("material"),
+           py::arg("kinematic") = false)
       .def("add_collider", &S::add_collider, py::arg("collider"))
       .def("set_walls", &S::set_walls, py::arg("enabled"), py::arg("contact"), py::arg("friction"))
       .def("stable_dt", &S::stable_dt)
@@ -88,6 +90,7 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def_property_readonly("steps", &S::steps)
       .def_property_readonly("last_dt", &S::last_dt)
       .def_property_readonly("nnz", [](const S& s) { return s.neighbors().nnz(); })
+      .def_property_readonly("ghost_count", &S::ghost_count)
       .def_property_readonly("timings", [](const S& s) {
              py::dict d;
              for (int p = 0; p < kPassCount; ++p) d[pass_name(p)] = s.timings()[p];
@@ -105,6 +108,7 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def_property_readonly("rest_volumes", [](py::object self) { return scalar_view(self.cast<S&>().particles().V0, self); })
       .def_property_readonly("masses", [](py::object self) { return scalar_view(self.cast<S&>().particles().m, self); })
       .def_property_readonly("material", [](py::object self) { return scalar_view(self.cast<S&>().particles().material, self); })
+      .def_property_readonly("kinematic", [](py::object self) { return scalar_view(self.cast<S&>().particles().kinematic, self); })
       .def_property_readonly("ids", [](py::object self) { return scalar_view(self.cast<S&>().particles().id, self); })
       .def_property_readonly("force", [](py::object self) { return view_of<double>(self.cast<S&>().force(), self); })
       .def_property_readonly("lumped_mass", [](py::object self) { return scalar_view(self.cast<S&>().lumped_mass(), self); })
