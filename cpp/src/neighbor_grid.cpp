@@ -4,6 +4,10 @@
 #include <stdexcept>
 #include <string>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace mlsrk {
 
 template <int Dim>
@@ -83,20 +87,44 @@ template <int Dim>
 void build_neighbor_list(const NeighborGrid<Dim>& grid, const Vec<Dim>* queries, Index query_count,
                          double radius, NeighborList& out) {
   out.offsets.assign(static_cast<size_t>(query_count) + 1, 0);
-#pragma omp parallel for schedule(static)
-  for (Index i = 0; i < query_count; ++i) {
-    Index n = 0;
-    grid.for_each_near(queries[i], radius, [&](Index, const Vec<Dim>&) { ++n; });
-    out.offsets[i + 1] = n;
-  }
-  for (Index i = 0; i < query_count; ++i) out.offsets[i + 1] += out.offsets[i];
-  out.indices.resize(static_cast<size_t>(out.offsets.back()));
-#pragma omp parallel for schedule(static)
-  for (Index i = 0; i < query_count; ++i) {
-    Index s = out.offsets[i];
-    grid.for_each_near(queries[i], radius, [&](Index j, const Vec<Dim>&) {
-      out.indices[s++] = static_cast<std::int32_t>(j);
-    });
+  // The support is open: pairs at exactly `radius` (a lattice's second ring when a = Δx)
+  // have zero weight, and round-off must not let them in.
+  radius *= 1.0 - 1e-9;
+  // One pass: each thread fills the rows of its static block into a buffer of its own;
+  // the blocks are then concatenated in row order, so the result is the same for any
+  // thread count.
+  std::vector<std::vector<std::int32_t>> blocks;
+  std::vector<Index> block_begin;
+#pragma omp parallel
+  {
+    int threads = 1, t = 0;
+#ifdef _OPENMP
+    threads = omp_get_num_threads();
+    t = omp_get_thread_num();
+#endif
+#pragma omp single
+    {
+      blocks.resize(static_cast<size_t>(threads));
+      block_begin.assign(static_cast<size_t>(threads) + 1, 0);
+    }
+    const Index begin = query_count * t / threads, end = query_count * (t + 1) / threads;
+    auto& local = blocks[t];
+    local.clear();
+    for (Index i = begin; i < end; ++i) {
+      grid.for_each_near(queries[i], radius, [&](Index j, const Vec<Dim>&) {
+        local.push_back(static_cast<std::int32_t>(j));
+      });
+      out.offsets[i + 1] = static_cast<Index>(local.size());
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int b = 0; b < threads; ++b)
+        block_begin[b + 1] = block_begin[b] + static_cast<Index>(blocks[b].size());
+      out.indices.resize(static_cast<size_t>(block_begin[threads]));
+    }
+    for (Index i = begin; i < end; ++i) out.offsets[i + 1] += block_begin[t];
+    std::copy(local.begin(), local.end(), out.indices.begin() + block_begin[t]);
   }
 }
 

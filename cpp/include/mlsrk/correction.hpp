@@ -40,26 +40,44 @@ template <int Dim, class ForEach>
 inline bool correct_at(const CorrectionParams& p, ForEach&& for_each, BasisVec<Dim>& b,
                        BasisJac<Dim>& db) {
   using Moment = MomentMat<Dim>;
+  constexpr int B = Dim + 1;
+  constexpr int kPacked = B * (B + 1) / 2;  // upper triangle of a symmetric B×B matrix
   const double inv_a = 1.0 / p.a;
-  Moment M = Moment::Zero();
-  Moment dM[Dim];
-  for (int k = 0; k < Dim; ++k) dM[k].setZero();
+  // ∂M/∂x_k = −(1/a)[e'_k M₀ᵀ + M₀ e'_kᵀ + Σ h hᵀ ∂_{r_k}Φ V], M₀ = M e₀ = Σ h Φ V, so
+  // per pair only the symmetric sums Σ h hᵀ Φ V and Σ h hᵀ ∂_kΦ V are accumulated.
+  double m[kPacked] = {};
+  double g[Dim][kPacked] = {};
   for_each([&](const Vec<Dim>& r, double V) {
     Vec<Dim> grad;
     const double phi = kernel_value_gradient<Dim>(r, grad);
     if (phi == 0.0) return;
-    BasisVec<Dim> h;
+    double h[B];
     h[0] = 1.0;
-    h.template tail<Dim>() = r;
-    const Moment hh = h * h.transpose();
-    M.noalias() += (phi * V) * hh;
-    // ∂M/∂x_k = −(1/a) Σ [(e'_k hᵀ + h e'_kᵀ) Φ + h hᵀ ∂_{r_k}Φ] V
-    for (int k = 0; k < Dim; ++k) {
-      dM[k].noalias() -= (inv_a * grad[k] * V) * hh;
-      dM[k].row(k + 1) -= (inv_a * phi * V) * h.transpose();
-      dM[k].col(k + 1) -= (inv_a * phi * V) * h;
-    }
+    for (int k = 0; k < Dim; ++k) h[k + 1] = r[k];
+    const double w = phi * V;
+    double gw[Dim];
+    for (int k = 0; k < Dim; ++k) gw[k] = grad[k] * V;
+    int s = 0;
+    for (int i = 0; i < B; ++i)
+      for (int j = i; j < B; ++j, ++s) {
+        const double hh = h[i] * h[j];
+        m[s] += w * hh;
+        for (int k = 0; k < Dim; ++k) g[k][s] += gw[k] * hh;
+      }
   });
+  Moment M, dM[Dim];
+  {
+    int s = 0;
+    for (int i = 0; i < B; ++i)
+      for (int j = i; j < B; ++j, ++s) {
+        M(i, j) = M(j, i) = m[s];
+        for (int k = 0; k < Dim; ++k) dM[k](i, j) = dM[k](j, i) = -inv_a * g[k][s];
+      }
+  }
+  for (int k = 0; k < Dim; ++k) {
+    dM[k].row(k + 1) -= inv_a * M.row(0);
+    dM[k].col(k + 1) -= inv_a * M.col(0);
+  }
   if (!(M(0, 0) > 0.0)) {  // no neighbor inside the support
     b.setZero();
     db.setZero();
