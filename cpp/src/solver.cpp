@@ -96,7 +96,7 @@ double Solver<Dim>::step(double dt) {
   correction_pass();
   stress_pass();
   momentum_pass(dt);
-  boundary_pass();
+  boundary_pass(dt);
   deformation_pass(dt);
   advection_pass(dt);
   for (auto& c : colliders_) c.advance(dt);
@@ -266,11 +266,12 @@ void Solver<Dim>::force_gather() {
   const Index n = p_.size();
   const double inv_a = 1.0 / correction_params_.a;
   force_.resize(static_cast<size_t>(n));
+  wall_force_.resize(static_cast<size_t>(n));
   lumped_.resize(static_cast<size_t>(n));
   // f_i = −Σ_j σ_j ∇N_i(x_j) V_j,  M_i = Σ_j N_i(x_j) m_j   (DESIGN.md §2)
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
-    Vec<Dim> f = Vec<Dim>::Zero();
+    Vec<Dim> f = Vec<Dim>::Zero(), f_wall = Vec<Dim>::Zero();
     double mass = 0.0;
     const Vec<Dim> xi = p_.x[i];
     const double Vi = p_.V[i];
@@ -279,10 +280,13 @@ void Solver<Dim>::force_gather() {
       const Vec<Dim> r = domain_.displacement(wx_[j], xi) * inv_a;  // (x_i − x_j)/a
       Vec<Dim> grad;
       const double N = shape_pair<Dim>(cache_.b[j], cache_.db[j], r, Vi, inv_a, grad);
-      f.noalias() -= wsigma_[j] * grad * wV_[j];
+      const Vec<Dim> fj = -(wsigma_[j] * grad) * wV_[j];
+      f += fj;
+      if (j >= n) f_wall += fj;  // the part the walls' ghosts exert: the wall's push
       mass += N * wm_[j];
     }
     force_[i] = f;
+    wall_force_[i] = f_wall;
     lumped_[i] = mass;
   }
 }
@@ -312,13 +316,40 @@ Vec<Dim> Solver<Dim>::constrain(const Vec<Dim>& x, Vec<Dim> v) const {
 }
 
 template <int Dim>
-void Solver<Dim>::boundary_pass() {
+void Solver<Dim>::boundary_pass(double dt) {
   PassTimer timer(timings_[kBoundary]);
   const Index n = p_.size();
   if (!colliders_.empty() || walls_.enabled) {
+    const double range = 2.0 * kKernelSupport * correction_params_.a;
 #pragma omp parallel for schedule(static)
-    for (Index i = 0; i < n; ++i)
-      if (!p_.kinematic[i]) p_.u[i] = constrain(p_.x[i], p_.u[i]);
+    for (Index i = 0; i < n; ++i) {
+      if (p_.kinematic[i]) continue;
+      // Coulomb friction from the wall's push (the ghosts' force, normal part), applied
+      // where the push acts: the tangential speed drops by μ |Δv_n|, not below zero.
+      if (wall_force_[i].squaredNorm() > 0.0) {
+        Vec<Dim> nrm, best_n = Vec<Dim>::Zero();
+        double best = range;
+        const Collider<Dim>* nearest = nullptr;
+        for (const auto& c : colliders_) {
+          const double phi = c.distance(p_.x[i], nrm);
+          if (phi < best) { best = phi; best_n = nrm; nearest = &c; }
+        }
+        Collider<Dim> wall = walls_.as_collider();
+        if (walls_.enabled) {
+          const double phi = walls_.distance(p_.x[i], nrm);
+          if (phi < best) { best = phi; best_n = nrm; nearest = &wall; }
+        }
+        if (nearest != nullptr && nearest->friction > 0.0 && nearest->contact != Contact::Sticky) {
+          const double mass = std::max(lumped_[i], params_.mass_floor * p_.m[i]);
+          const double dvn = std::max(0.0, wall_force_[i].dot(best_n)) * dt / mass;
+          const Vec<Dim> rel = p_.u[i] - nearest->velocity;
+          const Vec<Dim> vt = rel - rel.dot(best_n) * best_n;
+          const double t = vt.norm();
+          if (t > 0.0) p_.u[i] -= vt * (std::min(t, nearest->friction * dvn) / t);
+        }
+      }
+      p_.u[i] = constrain(p_.x[i], p_.u[i]);
+    }
   }
   fill_ghosts_velocity();
 }

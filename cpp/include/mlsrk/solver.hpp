@@ -101,7 +101,7 @@ class Solver {
   // 3. acceleration from stress, velocity update, boundary conditions
   void force_gather();
   void momentum_pass(double dt);
-  void boundary_pass();
+  void boundary_pass(double dt);
   // 6. velocity gradient, interpolated velocity, F update
   void deformation_pass(double dt);
   // 7. position update and velocity blending
@@ -132,7 +132,7 @@ class Solver {
   NeighborGrid<Dim> grid_;
   NeighborList neighbors_;
   CorrectionCache<Dim> cache_;
-  std::vector<Vec<Dim>> force_, uh_;
+  std::vector<Vec<Dim>> force_, wall_force_, uh_;
   std::vector<double> lumped_, pressure_;
 
   double time_ = 0.0, last_dt_ = 0.0;

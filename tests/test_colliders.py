@@ -1,0 +1,78 @@
+"""Walls and colliders: Coulomb friction decelerates a sliding block at about μg,
+obstacles are not penetrated, moving colliders carry their prescribed velocity."""
+
+import numpy as np
+import pytest
+
+import mlsrk
+
+
+@pytest.mark.parametrize("mu", [0.2, 0.4])
+def test_sliding_block_decelerates_at_mu_g(mu):
+    """Coulomb: a block sliding on the floor slows at μg. The wall's push reaches the
+    particles partly through ghosts and partly through the contact condition; the
+    measured mean deceleration over 0.2 s is within 25 % of μg (17 % low at μ = 0.2
+    when this test was written: the normal force builds up as the block settles)."""
+    sim = mlsrk.Simulation(dim=2, spacing=0.01, domain=((0, 0), (3.0, 0.5)), wall_friction=mu)
+    m = mlsrk.NeoHookean(density=1000.0, youngs_modulus=1e6, poisson_ratio=0.3)
+    sim.add(mlsrk.Box((0.1, 0.0), (0.2, 0.05)), m, velocity=(1.0, 0.0))
+    sim.advance(0.2)
+    v = np.average(sim.velocities[:, 0], weights=sim.masses)
+    decel = (1.0 - v) / 0.2
+    print(f"mu={mu}: deceleration {decel:.3f} m/s², μg = {mu * 9.81:.3f}")
+    assert abs(decel - mu * 9.81) < 0.25 * mu * 9.81
+
+
+def test_frictionless_block_keeps_sliding():
+    sim = mlsrk.Simulation(dim=2, spacing=0.01, domain=((0, 0), (3.0, 0.5)))
+    m = mlsrk.NeoHookean(density=1000.0, youngs_modulus=1e6, poisson_ratio=0.3)
+    sim.add(mlsrk.Box((0.1, 0.0), (0.2, 0.05)), m, velocity=(1.0, 0.0))
+    sim.advance(0.1)
+    v = np.average(sim.velocities[:, 0], weights=sim.masses)
+    assert abs(v - 1.0) < 1e-3
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_flow_does_not_penetrate_a_sphere(dim):
+    """Water falls onto a fixed sphere: no particle center ends inside it by more than
+    a tenth of a spacing."""
+    dx = 0.02
+    lo, hi = (0.0,) * dim, (0.6,) * dim
+    sim = mlsrk.Simulation(dim=dim, spacing=dx, domain=(lo, hi))
+    water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * 20.0 ** 2)
+    center = (0.3,) * (dim - 1) + (0.2,)
+    sim.add(mlsrk.Box((0.2,) * (dim - 1) + (0.35,), (0.4,) * (dim - 1) + (0.5,)), water)
+    sim.add_collider(mlsrk.Sphere(center, 0.1), contact="slip")
+    worst = 0.0
+    for k in range(10):
+        sim.advance(0.03 * (k + 1))
+        d = np.linalg.norm(sim.positions - np.array(center), axis=1) - 0.1
+        worst = min(worst, d.min())
+    print(f"dim={dim}: deepest penetration {-worst / dx:.3f} dx")
+    assert worst > -0.1 * dx
+
+
+def test_moving_collider_moves_and_drags_sticky_particles():
+    """A sticky plate moving at 0.5 m/s: its position advances by v t and the fluid in
+    contact moves with it."""
+    sim = mlsrk.Simulation(dim=2, spacing=0.01, domain=((0, 0), (1.0, 0.5)), gravity=(0, 0))
+    water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * 10.0 ** 2, viscosity=1.0)
+    sim.add(mlsrk.Box((0.2, 0.0), (0.8, 0.1)), water)
+    k = sim.add_collider(mlsrk.Box((0.0, 0.1), (1.0, 0.15)), contact="sticky", velocity=(0.5, 0.0))
+    x0 = sim.collider_position(k).copy()
+    sim.advance(0.05)
+    assert np.allclose(sim.collider_position(k) - x0, [0.025, 0.0], atol=1e-12)
+    top = sim.positions[:, 1] > 0.1 - 0.6 * sim.spacing
+    u_top = sim.velocities[top, 0].mean()
+    print(f"mean x-velocity of the fluid touching the plate: {u_top:.3f} m/s")
+    assert abs(u_top - 0.5) < 0.05
+
+
+def test_collider_dimension_and_contact_errors():
+    sim = mlsrk.Simulation(dim=2, spacing=0.01, domain=((0, 0), (1, 1)))
+    with pytest.raises(ValueError, match="3D"):
+        sim.add_collider(mlsrk.Sphere((0, 0, 0), 0.1))
+    with pytest.raises(ValueError, match="contact"):
+        sim.add_collider(mlsrk.Sphere((0, 0), 0.1), contact="bouncy")
+    with pytest.raises(ValueError, match="friction"):
+        sim.add_collider(mlsrk.Sphere((0, 0), 0.1), friction=-1)
