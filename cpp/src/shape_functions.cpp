@@ -8,7 +8,7 @@ void evaluate_shape_functions(const CorrectionParams& p, const PeriodicBox<Dim>&
                               const double* V, Index particle_count, ShapeFunctionTable<Dim>& out) {
   const double support = kKernelSupport * p.a;
   NeighborGrid<Dim> grid;
-  grid.build(x, particle_count, support, box);
+  grid.build(x, particle_count, 0.5 * support, box);  // 5^d cells of side a per query
   build_neighbor_list(grid, points, point_count, support, out.rows);
   CorrectionCache<Dim> cache;
   compute_correction(p, box, points, point_count, x, V, out.rows, cache);

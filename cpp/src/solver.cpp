@@ -136,7 +136,7 @@ void Solver<Dim>::neighbor_pass() {
   const double support = kKernelSupport * correction_params_.a;
   // Cell order keeps neighbors close in memory.
   if (params_.reorder_interval > 0 && steps_ % params_.reorder_interval == 0) {
-    grid_.build(p_.x.data(), n, support, domain_);
+    grid_.build(p_.x.data(), n, 0.5 * support, domain_);
     p_.permute(grid_.order());
   }
   ghosts_.build(p_.x, colliders_, walls_, domain_, support);
@@ -151,7 +151,7 @@ void Solver<Dim>::neighbor_pass() {
     wV0_[k] = p_.V0[src];
     wm_[k] = p_.m[src];
   }
-  grid_.build(wx_.data(), total, support, domain_);
+  grid_.build(wx_.data(), total, 0.5 * support, domain_);  // cells of side a: 5^d scanned
   build_neighbor_list(grid_, wx_.data(), total, support, neighbors_);
 }
 

@@ -21,7 +21,9 @@ class NeighborGrid {
   void build(const Vec<Dim>* points, Index count, double cell_size, const PeriodicBox<Dim>& box);
 
   // Calls f(j, d) for every point j with |d_k| < radius on every axis, where
-  // d = x_j − q (minimum image). Requires radius ≤ cell size.
+  // d = x_j − q (minimum image). Any radius works; cells of about half the radius
+  // (5^d cells scanned) test fewer candidates than cells of the radius (3^d cells).
+  // Along a periodic axis the radius must not exceed half the period.
   template <class F>
   void for_each_near(const Vec<Dim>& q, double radius, F&& f) const;
 
@@ -114,28 +116,72 @@ template <int Dim>
 template <class F>
 inline void NeighborGrid<Dim>::for_each_near(const Vec<Dim>& q, double radius, F&& f) const {
   const IVec<Dim> center = cell_of(box_.wrap(q));
-  constexpr int kCells = Dim == 2 ? 9 : 27;
-  for (int n = 0; n < kCells; ++n) {
+  // Cells within `radius` on each axis: reach R_k = ⌈radius / cell_k⌉, (2R+1)^d cells.
+  int reach[Dim], width[Dim];
+  for (int k = 0; k < Dim; ++k) {
+    reach[k] = static_cast<int>(std::ceil(radius / cell_size_[k] - 1e-12));
+    if (box_.periodic[k] && 2 * reach[k] + 1 > extent_[k]) reach[k] = static_cast<int>((extent_[k] - 1) / 2);
+    width[k] = 2 * reach[k] + 1;
+  }
+  auto visit = [&](Index s) {
+    const Index j = sorted_[s];
+    const Vec<Dim> d = box_.displacement(q, points_[j]);
+    bool inside = true;
+    for (int k = 0; k < Dim; ++k) inside = inside && std::abs(d[k]) < radius;
+    if (inside) f(j, d);
+  };
+  if (!hashed_) {
+    // Dense grid: along axis 0 the cells of one row are consecutive buckets, so each
+    // row of the window is one contiguous run of sorted points.
+    int rows = 1;
+    for (int k = 1; k < Dim; ++k) rows *= width[k];
+    for (int n = 0; n < rows; ++n) {
+      IVec<Dim> c = center;
+      int rest = n;
+      bool outside = false;
+      for (int k = 1; k < Dim; ++k) {
+        c[k] += rest % width[k] - reach[k];
+        rest /= width[k];
+        if (box_.periodic[k]) c[k] = ((c[k] % extent_[k]) + extent_[k]) % extent_[k];
+        else if (c[k] < 0 || c[k] >= extent_[k]) outside = true;
+      }
+      if (outside) continue;
+      std::int64_t lo = center[0] - reach[0], hi = center[0] + reach[0];
+      // Up to two runs when the window wraps around a periodic axis 0.
+      std::int64_t runs[2][2] = {{lo, hi}, {1, 0}};
+      if (box_.periodic[0]) {
+        if (lo < 0) { runs[0][0] = 0; runs[1][0] = lo + extent_[0]; runs[1][1] = extent_[0] - 1; }
+        if (hi >= extent_[0]) { runs[0][1] = extent_[0] - 1; runs[1][0] = 0; runs[1][1] = hi - extent_[0]; }
+      } else {
+        runs[0][0] = std::max<std::int64_t>(lo, 0);
+        runs[0][1] = std::min<std::int64_t>(hi, extent_[0] - 1);
+      }
+      for (auto& run : runs) {
+        if (run[0] > run[1]) continue;
+        c[0] = run[0];
+        const Index b0 = bucket_of(c);
+        c[0] = run[1];
+        const Index b1 = bucket_of(c);
+        for (Index s = bucket_start_[b0]; s < bucket_start_[b1 + 1]; ++s) visit(s);
+      }
+    }
+    return;
+  }
+  int cells = 1;
+  for (int k = 0; k < Dim; ++k) cells *= width[k];
+  for (int n = 0; n < cells; ++n) {
     IVec<Dim> c = center;
     int rest = n;
     for (int k = 0; k < Dim; ++k) {
-      c[k] += rest % 3 - 1;
-      rest /= 3;
+      c[k] += rest % width[k] - reach[k];
+      rest /= width[k];
     }
     const Index bucket = bucket_of(c);
-    if (bucket < 0) continue;
     IVec<Dim> wrapped = c;
-    if (hashed_)
-      for (int k = 0; k < Dim; ++k)
-        if (box_.periodic[k]) wrapped[k] = ((c[k] % extent_[k]) + extent_[k]) % extent_[k];
-    for (Index s = bucket_start_[bucket]; s < bucket_start_[bucket + 1]; ++s) {
-      if (hashed_ && sorted_cell_[s] != wrapped) continue;  // another cell in this bucket
-      const Index j = sorted_[s];
-      const Vec<Dim> d = box_.displacement(q, points_[j]);
-      bool inside = true;
-      for (int k = 0; k < Dim; ++k) inside = inside && std::abs(d[k]) < radius;
-      if (inside) f(j, d);
-    }
+    for (int k = 0; k < Dim; ++k)
+      if (box_.periodic[k]) wrapped[k] = ((c[k] % extent_[k]) + extent_[k]) % extent_[k];
+    for (Index s = bucket_start_[bucket]; s < bucket_start_[bucket + 1]; ++s)
+      if (sorted_cell_[s] == wrapped) visit(s);  // skip other cells hashed to this bucket
   }
 }
 

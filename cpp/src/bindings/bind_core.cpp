@@ -105,7 +105,7 @@ py::dict time_core_passes(const DoubleArray& positions, const DoubleArray& volum
     PeriodicBox<Dim> box;
     for (int rep = 0; rep < repeats; ++rep) {
       const auto t0 = clock::now();
-      grid.build(x.data(), n, support, box);
+      grid.build(x.data(), n, 0.5 * support, box);
       const auto t1 = clock::now();
       build_neighbor_list(grid, x.data(), n, support, list);
       const auto t2 = clock::now();
