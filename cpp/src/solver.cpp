@@ -152,7 +152,10 @@ void Solver<Dim>::neighbor_pass() {
     wm_[k] = p_.m[src];
   }
   grid_.build(wx_.data(), total, 0.5 * support, domain_);  // cells of side a: 5^d scanned
-  build_neighbor_list(grid_, wx_.data(), total, support, neighbors_);
+  // Rows for the particles and the near ghosts only: far ghosts are neighbors of near
+  // ghosts, never of particles, so their own correction is never used.
+  rows_ = n + ghosts_.near;
+  build_neighbor_list(grid_, wx_.data(), rows_, support, neighbors_);
 }
 
 template <int Dim>
@@ -227,8 +230,7 @@ void Solver<Dim>::fill_ghosts_velocity() {
 template <int Dim>
 void Solver<Dim>::correction_pass() {
   PassTimer timer(timings_[kCorrection]);
-  const Index total = static_cast<Index>(wx_.size());
-  compute_correction<Dim>(correction_params_, domain_, wx_.data(), total, wx_.data(), wV_.data(),
+  compute_correction<Dim>(correction_params_, domain_, wx_.data(), rows_, wx_.data(), wV_.data(),
                           neighbors_, cache_);
 }
 
@@ -277,6 +279,7 @@ void Solver<Dim>::force_gather() {
     const double Vi = p_.V[i];
     for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
       const Index j = neighbors_.indices[s];
+      if (j >= rows_) continue;  // a far ghost (only around strongly curved obstacles)
       const Vec<Dim> r = domain_.displacement(wx_[j], xi) * inv_a;  // (x_i − x_j)/a
       Vec<Dim> grad;
       const double N = shape_pair<Dim>(cache_.b[j], cache_.db[j], r, Vi, inv_a, grad);

@@ -123,6 +123,7 @@ class Solver {
   // Rows and work arrays cover the real particles [0, n) followed by the wall ghosts;
   // gathers read neighbors from the work arrays.
   WallGhosts<Dim> ghosts_;
+  Index rows_ = 0;  // particles + near ghosts: the points with neighbor rows and a correction
   std::vector<Vec<Dim>> wx_, wu_;
   std::vector<double> wV_, wV0_, wm_;
   std::vector<Mat<Dim>> wsigma_;
