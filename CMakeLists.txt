@@ -29,4 +29,9 @@ if(NOT OpenMP_CXX_FOUND)
   message(WARNING "mlsrk: OpenMP not found, building single-threaded")
 endif()
 
+# enable_testing() must be in the top directory for `ctest --test-dir <build>` to see the
+# tests that cpp/tests registers.
+if(MLSRK_BUILD_TESTS)
+  enable_testing()
+endif()
 add_subdirectory(cpp)

@@ -31,17 +31,21 @@ class ShapeFunctions:
         return np.repeat(np.arange(self.num_points), np.diff(self.offsets))
 
     def interpolate(self, field: np.ndarray) -> np.ndarray:
-        """u^h(x_q) = Σ_i N_i(x_q) u_i for a per-particle field of shape (n,) or (n, m)."""
+        """u^h(x_q) = Σ_i N_i(x_q) u_i for a per-particle field of shape (n,) or (n, m).
+        Points with an empty row (no particle in their support) get 0."""
         f = np.asarray(field, dtype=np.float64)
         contrib = self.values.reshape((-1,) + (1,) * (f.ndim - 1)) * f[self.indices]
-        return np.add.reduceat(contrib, self.offsets[:-1], axis=0) if len(self.values) else \
-            np.zeros((self.num_points,) + f.shape[1:])
+        return self._row_sums(contrib)
 
     def gradient(self, field: np.ndarray) -> np.ndarray:
         """∇u^h(x_q) = Σ_i u_i ∇N_i(x_q) for a scalar per-particle field; shape (points, d)."""
         f = np.asarray(field, dtype=np.float64)
-        contrib = self.gradients * f[self.indices][:, None]
-        return np.add.reduceat(contrib, self.offsets[:-1], axis=0)
+        return self._row_sums(self.gradients * f[self.indices][:, None])
+
+    def _row_sums(self, contrib: np.ndarray) -> np.ndarray:
+        out = np.zeros((self.num_points,) + contrib.shape[1:])
+        np.add.at(out, self.row_of(), contrib)
+        return out
 
 
 def shape_functions(points, positions, volumes, a, regularization=1e-3, *, guard=1e-3,

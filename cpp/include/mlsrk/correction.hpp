@@ -89,20 +89,50 @@ inline bool correct_at(const CorrectionParams& p, ForEach&& for_each, BasisVec<D
 
   bool guarded = false;
   if (p.guard > 0.0) {
+    const double m00 = M(0, 0);
     const Vec<Dim> m = M.template block<Dim, 1>(1, 0);
-    const Mat<Dim> C = M.template block<Dim, Dim>(1, 1) - m * m.transpose() / M(0, 0);
+    const Mat<Dim> C = M.template block<Dim, Dim>(1, 1) - m * m.transpose() / m00;
     Eigen::SelfAdjointEigenSolver<Mat<Dim>> eig;
     eig.computeDirect(C, Eigen::EigenvaluesOnly);
-    const double t = eig.eigenvalues()[0] / (p.guard * M(0, 0));
+    const double t = eig.eigenvalues()[0] / (p.guard * m00);
     if (t < 1.0) {
       const double s = t > 0.0 ? (1.0 - t) * (1.0 - t) : 1.0;
-      for (int k = 1; k <= Dim; ++k) M(k, k) += s * p.guard * M(0, 0);
+      for (int k = 1; k <= Dim; ++k) M(k, k) += s * p.guard * m00;
       guarded = true;
+      // The guard term g(x) = s(t) guard M₀₀ depends on x, so ∂M/∂x_k gets ∂g/∂x_k on the
+      // linear diagonal (else ∇N is not the derivative of N where the guard acts):
+      //   ∂g = s guard ∂M₀₀ + s'(t) (∂λ − t guard ∂M₀₀),  t = λ/(guard M₀₀),
+      //   ∂λ = vᵀ ∂C v (v the unit eigenvector of λ = λ_min(C); where λ_min is repeated
+      //   this is one of its directional derivatives),
+      //   ∂C = ∂M₁₁ − (∂m mᵀ + m ∂mᵀ)/M₀₀ + m mᵀ ∂M₀₀/M₀₀².
+      // Column 0 of ∂M is untouched, so Σ∇N = 0 still holds exactly.
+      const double ds = t > 0.0 ? -2.0 * (1.0 - t) : 0.0;
+      Vec<Dim> v = Vec<Dim>::Zero();
+      if (ds != 0.0) {
+        eig.computeDirect(C, Eigen::ComputeEigenvectors);
+        v = eig.eigenvectors().col(0);
+      }
+      for (int k = 0; k < Dim; ++k) {
+        const double dm00 = dM[k](0, 0);
+        double dg = s * p.guard * dm00;
+        if (ds != 0.0) {
+          const Vec<Dim> dm = dM[k].template block<Dim, 1>(1, 0);
+          const Mat<Dim> dC = dM[k].template block<Dim, Dim>(1, 1) -
+                              (dm * m.transpose() + m * dm.transpose()) / m00 +
+                              (dm00 / (m00 * m00)) * (m * m.transpose());
+          dg += ds * (v.dot(dC * v) - t * p.guard * dm00);
+        }
+        for (int j = 1; j <= Dim; ++j) dM[k](j, j) += dg;
+      }
     }
   }
-  const Moment Minv = M.inverse();
-  b = Minv.col(0);  // M⁻¹ h(0), h(0) = e₀
-  for (int k = 0; k < Dim; ++k) db.col(k) = -Minv * (dM[k] * b);
+  // Backward-stable LU solves rather than M.inverse(): Eigen inverts fixed 3×3 and 4×4
+  // matrices by cofactors, which is not backward stable: the error of Σ∇N = 0 grew like
+  // cond(M)² u instead of cond(M) u (4e-8 instead of 1e-12 at a boundary point with
+  // cond(M) ≈ 1e4).
+  const Eigen::PartialPivLU<Moment> lu(M);
+  b = lu.solve(BasisVec<Dim>::Unit(0));  // M⁻¹ h(0), h(0) = e₀
+  for (int k = 0; k < Dim; ++k) db.col(k) = -lu.solve(dM[k] * b);
   return guarded;
 }
 

@@ -1,0 +1,14 @@
+# C++ unit tests, one executable per concept, run with ctest.
+set(MLSRK_CPP_TESTS
+  test_kernel
+  test_neighbor_grid
+  test_correction
+  test_threads
+)
+foreach(name IN LISTS MLSRK_CPP_TESTS)
+  add_executable(${name} ${name}.cpp check.hpp)
+  target_link_libraries(${name} PRIVATE mlsrk_core)
+  add_test(NAME ${name} COMMAND ${name})
+endforeach()
+# test_threads exits with 77 when the core was built without OpenMP.
+set_tests_properties(test_threads PROPERTIES SKIP_RETURN_CODE 77)
