@@ -152,3 +152,21 @@ def test_bad_parameters_name_themselves(make, name):
 def test_step_without_particles_is_an_error():
     with pytest.raises(ValueError, match="no particles"):
         mlsrk.Simulation(dim=2).step()
+
+
+def test_state_arrays_are_views_with_the_right_layout():
+    """Writes through the NumPy views reach the solver (no copies), and the (n, d, d)
+    layout of F matches the C++ storage: the stress the core computes from an asymmetric
+    F equals the Neo-Hookean formula evaluated in NumPy on the same F."""
+    sim = mlsrk.Simulation(dim=2, spacing=0.1, domain=None, gravity=(0, 0))
+    m = mlsrk.NeoHookean(density=1000.0, youngs_modulus=1e5, poisson_ratio=0.3)
+    sim.add(mlsrk.Box((0, 0), (0.5, 0.5)), m)
+    sim.velocities[3] = (1.5, -2.0)
+    assert np.array_equal(sim._solver.velocities[3], [1.5, -2.0])
+    F = np.array([[1.1, 0.2], [0.05, 0.95]])
+    sim.F[:] = F
+    sim.internal_forces()  # runs the stress pass
+    J = np.linalg.det(F)
+    sigma = (m.mu * (F @ F.T - np.eye(2)) + m.lam * np.log(J) * np.eye(2)) / J
+    assert np.allclose(sim.stress[0], sigma, rtol=1e-12, atol=0)
+    assert np.allclose(sim.pressure[0], -np.trace(sigma) / 2, rtol=1e-12)
