@@ -45,8 +45,8 @@ inline bool correct_at(const CorrectionParams& p, ForEach&& for_each, BasisVec<D
   const double inv_a = 1.0 / p.a;
   // ∂M/∂x_k = −(1/a)[e'_k M₀ᵀ + M₀ e'_kᵀ + Σ h hᵀ ∂_{r_k}Φ V], M₀ = M e₀ = Σ h Φ V, so
   // per pair only the symmetric sums Σ h hᵀ Φ V and Σ h hᵀ ∂_kΦ V are accumulated.
-  double m[kPacked] = {};
-  double g[Dim][kPacked] = {};
+  double msum[kPacked] = {};
+  double gsum[Dim][kPacked] = {};
   for_each([&](const Vec<Dim>& r, double V) {
     Vec<Dim> grad;
     const double phi = kernel_value_gradient<Dim>(r, grad);
@@ -61,8 +61,8 @@ inline bool correct_at(const CorrectionParams& p, ForEach&& for_each, BasisVec<D
     for (int i = 0; i < B; ++i)
       for (int j = i; j < B; ++j, ++s) {
         const double hh = h[i] * h[j];
-        m[s] += w * hh;
-        for (int k = 0; k < Dim; ++k) g[k][s] += gw[k] * hh;
+        msum[s] += w * hh;
+        for (int k = 0; k < Dim; ++k) gsum[k][s] += gw[k] * hh;
       }
   });
   Moment M, dM[Dim];
@@ -70,8 +70,8 @@ inline bool correct_at(const CorrectionParams& p, ForEach&& for_each, BasisVec<D
     int s = 0;
     for (int i = 0; i < B; ++i)
       for (int j = i; j < B; ++j, ++s) {
-        M(i, j) = M(j, i) = m[s];
-        for (int k = 0; k < Dim; ++k) dM[k](i, j) = dM[k](j, i) = -inv_a * g[k][s];
+        M(i, j) = M(j, i) = msum[s];
+        for (int k = 0; k < Dim; ++k) dM[k](i, j) = dM[k](j, i) = -inv_a * gsum[k][s];
       }
   }
   for (int k = 0; k < Dim; ++k) {
@@ -88,10 +88,18 @@ inline bool correct_at(const CorrectionParams& p, ForEach&& for_each, BasisVec<D
   for (int k = 1; k <= Dim; ++k) M(k, k) += p.regularization * ad;
 
   bool guarded = false;
-  if (p.guard > 0.0) {
-    const double m00 = M(0, 0);
-    const Vec<Dim> m = M.template block<Dim, 1>(1, 0);
-    const Mat<Dim> C = M.template block<Dim, Dim>(1, 1) - m * m.transpose() / m00;
+  const double m00 = M(0, 0);
+  const Vec<Dim> m = M.template block<Dim, 1>(1, 0);
+  const Mat<Dim> C = M.template block<Dim, Dim>(1, 1) - m * m.transpose() / m00;
+  // Cheap exit for healthy neighborhoods: for positive definite C (leading minors > 0),
+  // λ_min ≥ det C / (tr C)^{d−1}, so the eigenvalue solve is needed only when that bound
+  // is below the guard threshold.
+  double tr_pow = 1.0;
+  for (int k = 1; k < Dim; ++k) tr_pow *= C.trace();
+  const double det = C.determinant();
+  const bool definite = C(0, 0) > 0.0 && (Dim == 2 || C(0, 0) * C(1, 1) - C(0, 1) * C(1, 0) > 0.0) && det > 0.0;
+  const bool maybe_guarded = !(definite && det > p.guard * m00 * tr_pow);
+  if (p.guard > 0.0 && maybe_guarded) {
     Eigen::SelfAdjointEigenSolver<Mat<Dim>> eig;
     eig.computeDirect(C, Eigen::EigenvaluesOnly);
     const double t = eig.eigenvalues()[0] / (p.guard * m00);
