@@ -87,6 +87,8 @@ class Solver {
   double time() const { return time_; }
   void set_time(double t) { time_ = t; }
   Index steps() const { return steps_; }
+  // Restoring a checkpoint: the step count decides when storage is reordered.
+  void set_steps(Index s) { steps_ = s; }
   double last_dt() const { return last_dt_; }
   const std::array<double, kPassCount>& timings() const { return timings_; }
   void reset_timings() { timings_.fill(0.0); }
