@@ -322,6 +322,53 @@ class FrameWriter:
         self._num_frames, self._total_points, self._last_time = k + 1, p0 + n, t
         return k
 
+    @classmethod
+    def reopen(cls, path, keep_frames: int) -> "FrameWriter":
+        """Opens an existing results file to append to, after cutting it back to its first
+        `keep_frames` frames (those a checkpoint covers; later ones are dropped)."""
+        self = cls.__new__(cls)
+        self.path = os.fspath(path)
+        self._file = h5py.File(self.path, "r+")
+        try:
+            f = self._file
+            if "mlsrk" not in f or f["mlsrk"].attrs.get("format") != FORMAT:
+                raise ValueError(f"{self.path!r} is not an mlsrk results file")
+            root, steps = f["VTKHDF"], f["VTKHDF/Steps"]
+            have = int(steps.attrs["NSteps"])
+            k = int(keep_frames)
+            if not 0 <= k <= have:
+                raise ValueError(f"keep_frames must be in [0, {have}] (frames in "
+                                 f"{self.path!r}), got {keep_frames!r}")
+            self.dim = int(f["mlsrk"].attrs["dim"])
+            self._compression = None
+            specs = json.loads(f["mlsrk"].attrs["fields"])
+            self._fields = specs if "Points" in root else None
+            p = int(np.sum(root["NumberOfPoints"][:k]))
+            root["NumberOfPoints"].resize(k, axis=0)
+            if "Points" in root:
+                root["Points"].resize(p, axis=0)
+                for name in specs:
+                    root["PointData"][name].resize(p, axis=0)
+                    steps["PointDataOffsets"][name].resize(k, axis=0)
+                root["Vertices/Connectivity"].resize(p, axis=0)
+                root["Vertices/Offsets"].resize(p + k, axis=0)
+            for topo in _TOPOLOGIES:
+                for name in ("NumberOfCells", "NumberOfConnectivityIds"):
+                    root[topo][name].resize(k, axis=0)
+                if topo != "Vertices":
+                    root[topo]["Offsets"].resize(k, axis=0)
+            for name in ("Values", "PartOffsets", "NumberOfParts", "PointOffsets",
+                         "CellOffsets", "ConnectivityIdOffsets"):
+                steps[name].resize(k, axis=0)
+            steps.attrs["NSteps"] = np.int64(k)
+            f.flush()
+            self._num_frames, self._total_points = k, p
+            self._last_time = float(steps["Values"][k - 1]) if k else None
+        except BaseException:
+            self._file.close()
+            raise
+        return self
+
     @property
     def num_frames(self) -> int:
         return self._num_frames
