@@ -78,3 +78,22 @@ def to_core(shape, dim: int, *, contact: str, friction: float, velocity, inside:
         raise ValueError(f"collider shape must be mlsrk.Plane, Box, Sphere or Cylinder, got "
                          f"{type(shape).__name__}")
     return c
+
+
+def describe(shape, *, contact: str, friction: float, velocity, inside: bool) -> dict:
+    """A JSON-able description of a collider (results files store it; pictures draw it)."""
+    d = {"contact": contact, "friction": float(friction), "inside": bool(inside),
+         "velocity": None if velocity is None else [float(v) for v in velocity]}
+    if isinstance(shape, Plane):
+        d.update(shape="plane", point=[float(v) for v in shape.point],
+                 normal=[float(v) for v in shape.normal])
+    elif isinstance(shape, shapes.Box):
+        d.update(shape="box", lo=shape.lo.tolist(), hi=shape.hi.tolist())
+    elif isinstance(shape, shapes.Sphere):
+        d.update(shape="sphere", center=shape.center.tolist(), radius=float(shape.radius))
+    elif isinstance(shape, shapes.Cylinder):
+        d.update(shape="cylinder", center=shape.center.tolist(), radius=float(shape.radius),
+                 height=shape.height, axis=shape.axis)
+    else:
+        d.update(shape=type(shape).__name__)
+    return d

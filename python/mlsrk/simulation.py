@@ -31,7 +31,8 @@ class RunSummary:
 
     def __str__(self) -> str:
         total = sum(self.timings.values()) or 1.0
-        passes = ", ".join(f"{k} {100 * v / total:.0f}%" for k, v in self.timings.items() if v > 0)
+        passes = ", ".join(f"{k} {v:.2f} s ({100 * v / total:.0f}%)"
+                           for k, v in self.timings.items() if v > 0)
         rate = self.steps / self.wall_seconds if self.wall_seconds > 0 else float("nan")
         out = f" -> {self.output}" if self.output else ""
         return (f"{self.steps} steps, {self.frames} frames, {self.simulated_seconds:.4g} s simulated "
@@ -285,6 +286,8 @@ class Simulation:
             "kernel_scale": self.params.kernel_scale, "regularization": self.params.regularization,
             "blending": self.params.blending, "cfl": self.params.cfl, "dt_max": self.params.dt_max,
             "walls": self.walls, "materials": [m.describe() for m in self.materials],
+            "colliders": [_colliders.describe(s, contact=c, friction=f, velocity=v, inside=i)
+                          for s, c, f, v, i in self._colliders],
             "particles": int(self._solver.size), "mlsrk_version": __import__("mlsrk").__version__,
         }
 

@@ -1,0 +1,358 @@
+"""Pictures and movies of a results file: PNG frames, GIF (Pillow) and MP4 (ffmpeg).
+
+Particles are drawn as discs of their own size (diameter V^(1/d) from the ``volume``
+field, else the spacing), coloured by material, speed, pressure or concentration. The
+camera, the bounds and the colour range are fixed over the whole movie: bounds from the
+scene's domain (else from every frame's particles), colour ranges from every frame. 3D
+runs are drawn with an orthographic camera (azimuth/elevation about the vertical axis),
+back to front, shaded darker with depth. Colliders of the scene (boxes, spheres,
+cylinders in 2D; boxes and spheres in 3D) are drawn in grey.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+
+import numpy as np
+
+__all__ = ["COLORS", "Renderer", "render", "render_png", "find_ffmpeg"]
+
+COLORS = ("material", "speed", "pressure", "concentration")
+_FLUID_COLORS = ["#2b7bd6", "#58b8e8", "#1f4e9a"]
+_SOLID_COLORS = ["#e8833a", "#5aa64a", "#c2455e", "#8c6bb1", "#d4b43a", "#6b8e9e"]
+
+
+def find_ffmpeg() -> str | None:
+    """ffmpeg on PATH, else the one of the imageio-ffmpeg package, else None."""
+    exe = shutil.which("ffmpeg")
+    if exe:
+        return exe
+    try:
+        import imageio_ffmpeg
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except Exception:
+        return None
+
+
+def _rotation(azimuth: float, elevation: float) -> np.ndarray:
+    """Rows: screen right, screen up, toward the camera (z is up in the world)."""
+    az, el = np.radians(azimuth), np.radians(elevation)
+    d = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+    r = np.array([-np.sin(az), np.cos(az), 0.0])
+    return np.stack([r, np.cross(d, r), d])
+
+
+class Renderer:
+    """Draws frames of a Results (mlsrk.read_results) to RGB arrays with a fixed camera.
+
+    color: one of COLORS; width: image width in pixels; azimuth, elevation: 3D camera in
+    degrees; frames: indices used to fix bounds and colour ranges (default: all)."""
+
+    def __init__(self, res, *, color: str = "material", width: int = 720,
+                 azimuth: float = -60.0, elevation: float = 25.0, frames=None):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        if color not in COLORS:
+            raise ValueError(f"color must be one of {', '.join(COLORS)}, got {color!r}")
+        if res.num_frames == 0:
+            raise ValueError(f"{res.path}: the results file holds no frame")
+        if color == "concentration" and "concentration" not in res.field_names:
+            raise ValueError(f"{res.path} has no 'concentration' field (fields: "
+                             f"{', '.join(res.field_names)}); pick --color material, speed or "
+                             f"pressure")
+        need = {"speed": "velocity", "pressure": "pressure", "material": "material"}.get(color)
+        if need and need not in res.field_names:
+            raise ValueError(f"{res.path} has no {need!r} field, needed for color {color!r}")
+        self.res, self.color, self.dim = res, color, res.dim
+        attrs = res.attributes
+        self.spacing = float(attrs.get("spacing") or 0.01)
+        self.R = _rotation(azimuth, elevation) if self.dim == 3 else None
+        picks = list(range(res.num_frames)) if frames is None else list(frames)
+        # Sample at most 25 frames for bounds and ranges.
+        sample = picks if len(picks) <= 25 else [picks[int(i)] for i in
+                                                 np.linspace(0, len(picks) - 1, 25)]
+
+        domain = attrs.get("domain")
+        if domain is not None and np.all(np.abs(np.asarray(domain, float)) < 1e8):
+            lo, hi = np.asarray(domain[0], float), np.asarray(domain[1], float)
+        else:
+            lo, hi = np.full(self.dim, np.inf), np.full(self.dim, -np.inf)
+            for k in sample:
+                x = res.frame(k)["positions"]
+                lo, hi = np.minimum(lo, x.min(0)), np.maximum(hi, x.max(0))
+            lo, hi = lo - self.spacing, hi + self.spacing
+        self.lo, self.hi = lo, hi
+        if self.dim == 3:
+            corners = np.array([[a, b, c] for a in (lo[0], hi[0]) for b in (lo[1], hi[1])
+                                for c in (lo[2], hi[2])])
+            scr = corners @ self.R.T
+            self.view_lo, self.view_hi = scr[:, :2].min(0), scr[:, :2].max(0)
+            self.depth_range = (scr[:, 2].min(), scr[:, 2].max())
+            self._corners = scr
+        else:
+            self.view_lo, self.view_hi = lo.copy(), hi.copy()
+        pad = 0.02 * np.max(self.view_hi - self.view_lo)
+        self.view_lo, self.view_hi = self.view_lo - pad, self.view_hi + pad
+
+        self.vmin, self.vmax = 0.0, 1.0
+        if color in ("speed", "pressure", "concentration"):
+            vals = [self._scalar(res.frame(k)) for k in sample]
+            allv = np.concatenate(vals) if vals else np.zeros(1)
+            if color == "speed":
+                self.vmin, self.vmax = 0.0, float(np.percentile(allv, 99.5)) or 1.0
+            elif color == "pressure":
+                self.vmin, self.vmax = (float(v) for v in np.percentile(allv, [1, 99]))
+                if self.vmax <= self.vmin:
+                    self.vmax = self.vmin + 1.0
+            else:
+                self.vmin, self.vmax = min(0.0, float(allv.min())), max(1.0, float(allv.max()))
+        self.cmap = plt.get_cmap({"speed": "viridis", "pressure": "magma",
+                                  "concentration": "RdYlBu_r"}.get(color, "viridis"))
+
+        # Material colours: fluids blue, solids warm, in material order.
+        mats = attrs.get("materials") or []
+        names = (attrs.get("scene") or {}).get("material_names") or []
+        self.material_rgb, self.material_labels = [], []
+        nf = ns = 0
+        for i, m in enumerate(mats if mats else [{"type": "?"}] * 8):
+            fluid = m.get("type") == "Fluid"
+            hexc = _FLUID_COLORS[nf % 3] if fluid else _SOLID_COLORS[ns % 6]
+            nf, ns = nf + fluid, ns + (not fluid)
+            self.material_rgb.append(matplotlib.colors.to_rgb(hexc))
+            label = names[i] if i < len(names) else f"material {i}"
+            self.material_labels.append(f"{label} ({m.get('type', '?')})")
+        self.material_rgb = np.array(self.material_rgb)
+
+        # Figure: plot area of `width` px (or less for tall scenes), fixed layout.
+        dpi = 100
+        span = self.view_hi - self.view_lo
+        plot_w = float(width) - (110 if color != "material" else 10)
+        scale = plot_w / span[0]
+        if span[1] * scale > 1.1 * width:
+            scale = 1.1 * width / span[1]
+            plot_w = span[0] * scale
+        plot_h = span[1] * scale
+        right = 110 if color != "material" else 10
+        W = int(np.ceil((plot_w + 10 + right) / 2) * 2)
+        H = int(np.ceil((plot_h + 40) / 2) * 2)
+        self.px_per_m = scale
+        self.fig = plt.figure(figsize=(W / dpi, H / dpi), dpi=dpi)
+        self.fig.patch.set_facecolor("white")
+        ax = self.fig.add_axes([10 / W, 10 / H, plot_w / W, plot_h / H])
+        ax.set_xlim(self.view_lo[0], self.view_hi[0])
+        ax.set_ylim(self.view_lo[1], self.view_hi[1])
+        ax.set_axis_off()
+        self.ax = ax
+        self._draw_frame_lines()
+        self.scatter = ax.scatter([], [], s=[], linewidths=0, zorder=3)
+        self.title = self.fig.text(0.5, 1 - 8 / H, "", ha="center", va="top", fontsize=11)
+        if color != "material":
+            import matplotlib.cm as cm
+            cax = self.fig.add_axes([(W - right + 20) / W, 0.15, 14 / W, 0.7])
+            sm = cm.ScalarMappable(cmap=self.cmap,
+                                   norm=matplotlib.colors.Normalize(self.vmin, self.vmax))
+            cb = self.fig.colorbar(sm, cax=cax)
+            cb.set_label({"speed": "speed (m/s)", "pressure": "pressure (Pa)",
+                          "concentration": "concentration"}[color], fontsize=9)
+            cb.ax.tick_params(labelsize=8)
+        elif len(mats) > 0:
+            from matplotlib.lines import Line2D
+            handles = [Line2D([], [], marker="o", ls="", color=self.material_rgb[i],
+                              label=self.material_labels[i]) for i in range(len(mats))]
+            ax.legend(handles=handles, loc="upper right", fontsize=8, framealpha=0.8)
+        self._collider_artists = []
+
+    # ------------------------------------------------------------------ helpers
+    def _scalar(self, f):
+        if self.color == "speed":
+            return np.linalg.norm(f["velocity"], axis=1)
+        if self.color == "pressure":
+            return np.asarray(f["pressure"], float)
+        c = np.asarray(f["concentration"], float)
+        return c if c.ndim == 1 else c[:, 0]
+
+    def _project(self, x):
+        if self.dim == 2:
+            return x, None
+        s = x @ self.R.T
+        return s[:, :2], s[:, 2]
+
+    def _draw_frame_lines(self):
+        kw = dict(color="0.55", lw=1.0, zorder=1)
+        if self.dim == 2:
+            lo, hi = self.lo, self.hi
+            self.ax.plot([lo[0], hi[0], hi[0], lo[0], lo[0]], [lo[1], lo[1], hi[1], hi[1], lo[1]], **kw)
+            return
+        self._box_edges(self.lo, self.hi, kw)
+
+    def _box_edges(self, lo, hi, kw):
+        c = np.array([[a, b, z] for a in (lo[0], hi[0]) for b in (lo[1], hi[1])
+                      for z in (lo[2], hi[2])]) @ self.R.T
+        arts = []
+        for i in range(8):
+            for j in range(i + 1, 8):
+                if bin(i ^ j).count("1") == 1:
+                    arts += self.ax.plot(c[[i, j], 0], c[[i, j], 1], **kw)
+        return arts
+
+    def _draw_colliders(self, t):
+        import matplotlib.patches as mp
+
+        for a in self._collider_artists:
+            a.remove()
+        self._collider_artists = []
+        for c in self.res.attributes.get("colliders") or []:
+            v = np.asarray(c.get("velocity") or np.zeros(self.dim), float) * t
+            kind = c.get("shape")
+            if self.dim == 2:
+                style = dict(fc="0.8", ec="0.4", lw=0.8, zorder=2)
+                if c.get("inside"):
+                    style.update(fc="none")
+                if kind in ("sphere", "cylinder"):
+                    p = mp.Circle(np.asarray(c["center"]) + v, c["radius"], **style)
+                elif kind == "box":
+                    lo, hi = np.asarray(c["lo"]) + v, np.asarray(c["hi"]) + v
+                    p = mp.Rectangle(lo, *(hi - lo), **style)
+                else:
+                    continue
+                self.ax.add_patch(p)
+                self._collider_artists.append(p)
+            elif kind == "sphere":
+                ctr = (np.asarray(c["center"]) + v) @ self.R.T
+                p = mp.Circle(ctr[:2], c["radius"], fc="0.85", ec="0.4", lw=0.8, zorder=2,
+                              alpha=0.6)
+                self.ax.add_patch(p)
+                self._collider_artists.append(p)
+            elif kind == "box":
+                self._collider_artists += self._box_edges(
+                    np.asarray(c["lo"]) + v, np.asarray(c["hi"]) + v,
+                    dict(color="0.3", lw=1.0, zorder=2))
+
+    def colors(self, f):
+        if self.color == "material":
+            m = np.asarray(f["material"], dtype=np.int64)
+            rgb = self.material_rgb[np.clip(m, 0, len(self.material_rgb) - 1)]
+        else:
+            v = (self._scalar(f) - self.vmin) / (self.vmax - self.vmin)
+            rgb = self.cmap(np.clip(v, 0.0, 1.0))[:, :3]
+        return rgb
+
+    # ------------------------------------------------------------------ drawing
+    def draw(self, k) -> np.ndarray:
+        """Frame k as an (H, W, 3) uint8 image."""
+        f = self.res.frame(k)
+        t = float(self.res.times[k])
+        x = f["positions"]
+        if "volume" in f:
+            diam = np.asarray(f["volume"], float).clip(min=0) ** (1.0 / self.dim)
+        else:
+            diam = np.full(len(x), self.spacing)
+        rgb = self.colors(f)
+        xy, depth = self._project(x)
+        if depth is not None:  # painter's algorithm and depth shading
+            order = np.argsort(depth, kind="stable")
+            xy, diam, rgb, depth = xy[order], diam[order], rgb[order], depth[order]
+            d0, d1 = self.depth_range
+            rgb = rgb * (0.55 + 0.45 * ((depth - d0) / max(d1 - d0, 1e-12)))[:, None]
+            diam = diam * 1.15  # splats slightly larger than the spacing close the gaps
+        pts = np.maximum(diam * self.px_per_m * 72.0 / self.fig.dpi, 0.5)
+        self.scatter.set_offsets(xy)
+        self.scatter.set_sizes(pts ** 2)
+        self.scatter.set_facecolors(np.clip(rgb, 0, 1))
+        self._draw_colliders(t)
+        self.title.set_text(f"{self.res.attributes.get('scene', {}).get('name', '')}  "
+                            f"t = {t:.3f} s   ({len(x)} particles)".strip())
+        self.fig.canvas.draw()
+        return np.asarray(self.fig.canvas.buffer_rgba())[..., :3].copy()
+
+    def close(self):
+        import matplotlib.pyplot as plt
+
+        plt.close(self.fig)
+
+
+def render(results_path, *, gif=None, mp4=None, png_dir=None, color="material", fps=None,
+           width=720, azimuth=-60.0, elevation=25.0, every=1, progress=False) -> dict:
+    """Renders every `every`-th frame of a results file to a GIF, an MP4 (needs ffmpeg)
+    and/or numbered PNGs in png_dir. fps: movie frame rate (default: the run's, at most
+    30). Returns {"gif": path, "mp4": path, "png_dir": path} for what was written."""
+    from .output import read_results
+
+    if not (gif or mp4 or png_dir):
+        raise ValueError("give at least one of gif, mp4 or png_dir")
+    ffmpeg = None
+    if mp4:
+        ffmpeg = find_ffmpeg()
+        if ffmpeg is None:
+            raise RuntimeError("MP4 needs ffmpeg: install it (or `pip install imageio-ffmpeg`), "
+                               "or write a GIF instead")
+    res = read_results(results_path)
+    picks = list(range(0, res.num_frames, max(1, int(every))))
+    rate = fps or min(30.0, float(res.attributes.get("fps") or 30.0))
+    r = Renderer(res, color=color, width=width, azimuth=azimuth, elevation=elevation,
+                 frames=picks)
+    out = {}
+    images = []
+    proc = None
+    it = picks
+    if progress:
+        from tqdm import tqdm
+        it = tqdm(picks, unit="frame", desc="render")
+    try:
+        if png_dir:
+            os.makedirs(png_dir, exist_ok=True)
+        for n, k in enumerate(it):
+            img = r.draw(k)
+            if png_dir:
+                from PIL import Image
+                Image.fromarray(img).save(os.path.join(png_dir, f"frame_{n:05d}.png"))
+            if gif:
+                images.append(img)
+            if mp4:
+                if proc is None:
+                    h, w = img.shape[:2]
+                    proc = subprocess.Popen(
+                        [ffmpeg, "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
+                         "-s", f"{w}x{h}", "-r", f"{rate:g}", "-i", "-", "-an", "-vcodec",
+                         "libx264", "-pix_fmt", "yuv420p", os.fspath(mp4)],
+                        stdin=subprocess.PIPE)
+                proc.stdin.write(img.tobytes())
+    finally:
+        r.close()
+        if proc is not None:
+            proc.stdin.close()
+            if proc.wait() != 0:
+                raise RuntimeError(f"ffmpeg failed writing {mp4}")
+    if mp4:
+        out["mp4"] = os.fspath(mp4)
+    if png_dir:
+        out["png_dir"] = os.fspath(png_dir)
+    if gif:
+        from PIL import Image
+        frames = [Image.fromarray(a).quantize(colors=255, method=Image.Quantize.MEDIANCUT)
+                  for a in images]
+        frames[0].save(gif, save_all=True, append_images=frames[1:], loop=0,
+                       duration=int(round(1000.0 / rate)), optimize=False)
+        out["gif"] = os.fspath(gif)
+    return out
+
+
+def render_png(results_path, png_path, *, frame: int = -1, color="material", width=720,
+               azimuth=-60.0, elevation=25.0) -> str:
+    """One frame (default: the last) of a results file as a PNG."""
+    from PIL import Image
+
+    from .output import read_results
+
+    res = read_results(results_path)
+    r = Renderer(res, color=color, width=width, azimuth=azimuth, elevation=elevation)
+    try:
+        Image.fromarray(r.draw(frame % res.num_frames)).save(png_path, optimize=True)
+    finally:
+        r.close()
+    return os.fspath(png_path)
