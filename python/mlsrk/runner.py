@@ -69,7 +69,8 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
             raise ValueError(f"--fps {fps} differs from the checkpoint's {meta0['fps']}: frame "
                              f"times must stay on one grid to resume")
         fps = meta0["fps"]
-        results = meta0.get("results", results)
+        # The results file lives next to the checkpoint (the folder may have moved).
+        results = os.path.join(os.path.dirname(os.path.abspath(ckpt)), meta0["results"])
     fps = float(scene.output.get("fps", 30.0) if fps is None else fps)
     until = float(scene.end_time if until is None else until)
 
@@ -95,7 +96,7 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
     def meta(k):
         return {"scene": scene.name, "scene_file": scene.file, "resolution": resolution,
                 "fps": fps, "frame_index": k, "frames_written": writer.num_frames,
-                "results": results}
+                "results": os.path.basename(results)}
 
     todo = frame_times(k_done, until, fps)
     bar = None
