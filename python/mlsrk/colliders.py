@@ -83,7 +83,7 @@ def to_core(shape, dim: int, *, contact: str, friction: float, velocity, inside:
 def describe(shape, *, contact: str, friction: float, velocity, inside: bool) -> dict:
     """A JSON-able description of a collider (results files store it; pictures draw it)."""
     d = {"contact": contact, "friction": float(friction), "inside": bool(inside),
-         "velocity": None if velocity is None else [float(v) for v in velocity]}
+         "velocity": [0.0] * shape.dim if velocity is None else [float(v) for v in velocity]}
     if isinstance(shape, Plane):
         d.update(shape="plane", point=[float(v) for v in shape.point],
                  normal=[float(v) for v in shape.normal])

@@ -131,14 +131,13 @@ class Renderer:
         # Figure: plot area of `width` px (or less for tall scenes), fixed layout.
         dpi = 100
         span = self.view_hi - self.view_lo
-        plot_w = float(width) - (110 if color != "material" else 10)
+        right = 110 if color != "material" else 10
+        plot_w = float(width) - 10 - right
         scale = plot_w / span[0]
         if span[1] * scale > 1.1 * width:
             scale = 1.1 * width / span[1]
-            plot_w = span[0] * scale
         plot_h = span[1] * scale
-        right = 110 if color != "material" else 10
-        W = int(np.ceil((plot_w + 10 + right) / 2) * 2)
+        W = int(np.ceil(width / 2) * 2)
         H = int(np.ceil((plot_h + 40) / 2) * 2)
         self.px_per_m = scale
         self.fig = plt.figure(figsize=(W / dpi, H / dpi), dpi=dpi)

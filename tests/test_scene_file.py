@@ -1,0 +1,130 @@
+"""Scene files: every built-in parses and builds, and each kind of mistake gives an error
+naming the file and the key path."""
+
+import numpy as np
+import pytest
+
+import mlsrk
+from mlsrk import scenes
+from mlsrk.scene_file import SceneError, load_scene, parse_scene
+
+from _scene_util import TINY, write_tiny
+
+
+@pytest.mark.parametrize("name", scenes.names())
+def test_builtin_scene_builds(name):
+    scene = scenes.load(name)
+    assert scene.name == name and scene.description
+    sim = scene.build(resolution=0.5)
+    assert sim.num_particles > 0 and sim.dim == scene.dim
+    print(name, sim.num_particles)
+
+
+def test_expected_builtins_present():
+    assert {"default", "dam_break_2d", "dam_break_3d", "elastic_block_drop", "galton_board",
+            "elastic_into_fluid"} <= set(scenes.names())
+
+
+def test_tiny_scene_matches_python_api(tmp_path):
+    """The scene file builds the same particles as the equivalent Python calls."""
+    sim = load_scene(write_tiny(tmp_path)).build()
+    ref = mlsrk.Simulation(dim=2, spacing=0.05, domain=((0, 0), (0.6, 0.4)))
+    ref.add(mlsrk.Box((0, 0), (0.2, 0.3)), mlsrk.Fluid(density=1000.0, bulk_modulus=2e5))
+    ref.set_hydrostatic()
+    ref.add(mlsrk.Sphere((0.42, 0.2), 0.08),
+            mlsrk.NeoHookean(density=800.0, youngs_modulus=1e5, poisson_ratio=0.3),
+            velocity=(-0.5, 0.0))
+    ref.add_collider(mlsrk.Box((0.5, 0.0), (0.6, 0.1)))
+    for name in ("positions", "velocities", "F", "masses", "material_ids"):
+        np.testing.assert_array_equal(getattr(sim, name), getattr(ref, name), err_msg=name)
+    assert sim.describe()["colliders"] == ref.describe()["colliders"]
+
+
+def _err(tmp_path, text):
+    p = write_tiny(tmp_path, text, "bad.toml")
+    with pytest.raises(SceneError) as e:
+        load_scene(p)
+    msg = str(e.value)
+    print(msg)
+    assert str(p) in msg, msg
+    return e.value, msg
+
+
+CASES = [
+    # (description, edit of TINY, expected key path, expected words)
+    ("unknown top-level key", lambda s: s.replace("dim = 2", "dim = 2\nresolutoin = 3"),
+     "resolutoin", "unknown key"),
+    ("unknown key in a body", lambda s: s.replace("hydrostatic = true", "hydrostatic = true\nradius = 2"),
+     "bodies[0].radius", "unknown key"),
+    ("wrong type", lambda s: s.replace("spacing = 0.05", 'spacing = "fine"'),
+     "spacing", "expected a number"),
+    ("wrong vector length", lambda s: s.replace("hi = [0.6, 0.4]", "hi = [0.6, 0.4, 1.0]"),
+     "domain.hi", "array of 2 numbers"),
+    ("missing key", lambda s: s.replace("end_time = 0.1", ""), "end_time", "missing"),
+    ("missing material parameter", lambda s: s.replace("poisson_ratio = 0.3", ""),
+     "materials.rubber.poisson_ratio", "missing"),
+    ("bad material parameter", lambda s: s.replace("poisson_ratio = 0.3", "poisson_ratio = 0.7"),
+     "materials.rubber.poisson_ratio", "poisson_ratio must be in"),
+    ("unknown material parameter", lambda s: s.replace("poisson_ratio = 0.3", "poisson_ratio = 0.3\nyoung = 3"),
+     "materials.rubber.young", "unknown parameter of NeoHookean"),
+    ("unknown material type", lambda s: s.replace('type = "Fluid"', 'type = "Water"'),
+     "materials.water.type", "unknown material type"),
+    ("undefined material", lambda s: s.replace('material = "rubber"', 'material = "steel"'),
+     "bodies[1].material", "unknown material 'steel'"),
+    ("bad choice", lambda s: s.replace('walls = "separate"', 'walls = "bouncy"'),
+     "domain.walls", "expected one of"),
+    ("bad solver option", lambda s: s + "\n[solver]\nblending = 2.0\n",
+     "solver.blending", "blending"),
+    ("bad shape", lambda s: s.replace('shape = "sphere"', 'shape = "cone"'),
+     "bodies[1].shape", "expected one of"),
+    ("negative radius", lambda s: s.replace("radius = 0.08", "radius = -0.08"),
+     "bodies[1].radius", "expected > 0"),
+    ("mesh in 2D", lambda s: s.replace('shape = "sphere"', 'shape = "mesh"'),
+     "bodies[1].shape", "dim = 3"),
+    ("bad output field", lambda s: s.replace("fps = 20", 'fps = 20\nfields = ["speed"]'),
+     "output.fields", "unknown entries"),
+]
+
+
+@pytest.mark.parametrize("what,edit,key,words", CASES, ids=[c[0] for c in CASES])
+def test_scene_errors_name_file_and_key(tmp_path, what, edit, key, words):
+    text = edit(TINY)
+    assert text != TINY
+    err, msg = _err(tmp_path, text)
+    assert err.key == key, msg
+    assert f": {key}: " in msg and words in msg, msg
+
+
+def test_toml_syntax_error_names_file(tmp_path):
+    err, msg = _err(tmp_path, TINY.replace("dim = 2", "dim = = 2"))
+    assert "not valid TOML" in msg and "line" in msg
+
+
+def test_missing_file():
+    with pytest.raises(SceneError, match="cannot read"):
+        load_scene("/nonexistent/scene.toml")
+
+
+def test_new_material_types_plug_in_by_name():
+    """A material class registered (or exported by mlsrk) is usable by its name."""
+    from dataclasses import dataclass
+    from mlsrk.scene_file import register_material, _REGISTERED
+
+    @dataclass(frozen=True)
+    class Goo(mlsrk.Fluid):
+        pass
+
+    register_material("Goo", Goo)
+    try:
+        s = parse_scene(TINY.replace('type = "Fluid"', 'type = "Goo"'), "goo.toml")
+        assert type(s.materials["water"]) is Goo
+    finally:
+        del _REGISTERED["Goo"]
+
+
+def test_several_collider_centers():
+    s = parse_scene(TINY.replace('[[colliders]]\nshape = "box"\nlo = [0.5, 0.0]\nhi = [0.6, 0.1]',
+                                 '[[colliders]]\nshape = "cylinder"\nradius = 0.02\n'
+                                 'centers = [[0.3, 0.35], [0.4, 0.35]]'), "c.toml")
+    assert len(s.colliders[0]["shapes"]) == 2
+    assert len(s.build()._colliders) == 2
