@@ -138,7 +138,8 @@ class Renderer:
             scale = 1.1 * width / span[1]
         plot_h = span[1] * scale
         W = int(np.ceil(width / 2) * 2)
-        H = int(np.ceil((plot_h + 40) / 2) * 2)
+        top = 58 if (color == "material" and len(mats) > 0) else 36
+        H = int(np.ceil((plot_h + 10 + top) / 2) * 2)
         self.px_per_m = scale
         self.fig = plt.figure(figsize=(W / dpi, H / dpi), dpi=dpi)
         self.fig.patch.set_facecolor("white")
@@ -163,7 +164,10 @@ class Renderer:
             from matplotlib.lines import Line2D
             handles = [Line2D([], [], marker="o", ls="", color=self.material_rgb[i],
                               label=self.material_labels[i]) for i in range(len(mats))]
-            ax.legend(handles=handles, loc="upper right", fontsize=8, framealpha=0.8)
+            # In a header row under the title, so that it never hides particles.
+            self.fig.legend(handles=handles, loc="upper center", fontsize=8, frameon=False,
+                            ncol=len(handles), bbox_to_anchor=(0.5, 1 - 26 / H),
+                            handletextpad=0.2, columnspacing=1.0)
         self._collider_artists = []
 
     # ------------------------------------------------------------------ helpers
