@@ -1,8 +1,9 @@
 """mlsrk: Moving Least Square Reproducing Kernel particle simulation of multiphase continua
 (Chen et al., SIGGRAPH Asia 2020).
 
-Public surface: Simulation; materials Fluid, NeoHookean; shapes Box, Sphere, Cylinder and
-sample(); colliders Plane (and the shapes); shape_functions(); threads."""
+Public surface: Simulation; materials Fluid, NeoHookean; shapes Box, Sphere, Cylinder, Mesh
+and sample(); colliders Plane (and the shapes); load_scene() for TOML scene files;
+shape_functions(); threads."""
 
 from . import _core
 from ._core import DivergenceError
@@ -11,6 +12,8 @@ from .materials import Fluid, NeoHookean
 from .shape_functions import ShapeFunctions, shape_functions
 from .output import FrameWriter, read_results
 from .shapes import Box, Cylinder, Difference, Intersection, Sphere, Union, sample
+from .mesh import Mesh
+from .scene_file import SceneError, load_scene
 from .simulation import ParticleGroup, RunSummary, Simulation
 
 __version__ = "0.1.0"
@@ -30,6 +33,6 @@ def get_num_threads() -> int:
 __all__ = [
     "Simulation", "ParticleGroup", "RunSummary", "DivergenceError",
     "Fluid", "NeoHookean", "Box", "Sphere", "Cylinder", "Union", "Intersection", "Difference",
-    "Plane", "sample", "FrameWriter", "read_results",
+    "Plane", "Mesh", "sample", "FrameWriter", "read_results", "load_scene", "SceneError",
     "ShapeFunctions", "shape_functions", "set_num_threads", "get_num_threads",
 ]

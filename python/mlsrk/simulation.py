@@ -291,6 +291,20 @@ class Simulation:
             "particles": int(self._solver.size), "mlsrk_version": __import__("mlsrk").__version__,
         }
 
+    # ---- checkpoints -----------------------------------------------------------------
+    def save_checkpoint(self, path, meta: dict | None = None) -> str:
+        """Saves the evolving state (every particle array, time, steps, collider
+        positions) to HDF5 `path`; see mlsrk.checkpoint."""
+        from .checkpoint import save_checkpoint
+        return save_checkpoint(self, path, meta)
+
+    def load_checkpoint(self, path) -> dict:
+        """Restores a state saved by save_checkpoint into this simulation, which must be
+        built from the same scene; continuing then gives the same bits as never stopping
+        (same thread count). Returns the saved meta."""
+        from .checkpoint import load_checkpoint
+        return load_checkpoint(self, path)
+
     # ---- state (NumPy views in storage order; see `ids`) ------------------------------
     @property
     def num_particles(self) -> int:
