@@ -1,5 +1,7 @@
 #include "mlsrk/solver.hpp"
 
+#include "mlsrk/return_mapping.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -41,17 +43,42 @@ Solver<Dim>::Solver(const SolverParams& params, const PeriodicBox<Dim>& domain,
 
 template <int Dim>
 int Solver<Dim>::add_material(const MaterialParams& m) {
+  if (m.phases < 0 || m.phases > kMaxPhases)
+    throw std::invalid_argument("a mixture has 1 to " + std::to_string(kMaxPhases) + " phases");
+  for (int k = 0; k < m.phases; ++k) {
+    const int j = m.phase_material[k];
+    if (j < 0 || j >= static_cast<int>(materials_.size()) || materials_[j].phases != 0 ||
+        materials_[j].kind != m.kind)
+      throw std::invalid_argument("mixture phase " + std::to_string(k) +
+                                  ": unknown material, a mixture, or another kind");
+  }
   materials_.push_back(m);
+  plastic_ = plastic_ || m.plastic();
+  mixed_ = mixed_ || m.phases > 0;
   return static_cast<int>(materials_.size()) - 1;
 }
 
 template <int Dim>
 void Solver<Dim>::add_particles(const std::vector<Vec<Dim>>& x, const std::vector<double>& V,
-                                const std::vector<Vec<Dim>>& u, int material, bool kinematic) {
+                                const std::vector<Vec<Dim>>& u, int material, bool kinematic,
+                                const std::vector<Concentration>& c) {
   if (material < 0 || material >= static_cast<int>(materials_.size()))
     throw std::invalid_argument("unknown material index " + std::to_string(material));
-  const double rho = materials_[material].density;
-  for (size_t i = 0; i < x.size(); ++i) p_.append(domain_.wrap(x[i]), u[i], V[i], rho, material, kinematic);
+  if (!c.empty() && c.size() != x.size())
+    throw std::invalid_argument("concentrations must have one row per particle");
+  const MaterialParams& mat = materials_[material];
+  for (size_t i = 0; i < x.size(); ++i) {
+    const Concentration ci = c.empty() ? Concentration(Concentration::UnitX()) : c[i];
+    // The initial concentrations set the rest density ρ⁰_rest = m / V0 (F_r = I at t = 0).
+    const double rho = mat.phases > 0 ? mix_params(mat, materials_, ci).density : mat.density;
+    p_.append(domain_.wrap(x[i]), u[i], V[i], rho, material, kinematic, ci);
+  }
+}
+
+template <int Dim>
+MaterialParams Solver<Dim>::particle_params(Index i) const {
+  const MaterialParams& mat = materials_[p_.material[i]];
+  return mat.phases > 0 ? mix_params(mat, materials_, p_.c[i]) : mat;
 }
 
 template <int Dim>
@@ -98,6 +125,7 @@ double Solver<Dim>::step(double dt) {
   momentum_pass(dt);
   boundary_pass(dt);
   deformation_pass(dt);
+  if (plastic_ || mixed_) plasticity_pass(dt);
   advection_pass(dt);
   for (auto& c : colliders_) c.advance(dt);
   time_ += dt;
@@ -165,12 +193,15 @@ void Solver<Dim>::volume_pass() {
   const double inv_a = 1.0 / correction_params_.a;
   const double inv_ad = 1.0 / pow_d<Dim>(correction_params_.a);
   const Mat<Dim> I = Mat<Dim>::Identity();
+  const bool extended = plastic_ || mixed_;
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     const MaterialParams& mat = materials_[p_.material[i]];
-    double J = p_.F[i].determinant();
+    // V = V0 det F = V0 J_e J_p J_r (J_p = J_r = 1 unless plastic or mixed).
+    const double Jr = extended ? p_.Jr[i] : 1.0;
+    double J = p_.F[i].determinant() * Jr;
     if (mat.kind != MaterialKind::Fluid) {
-      p_.V[i] = p_.V0[i] * J;
+      p_.V[i] = p_.V0[i] * (extended ? J * p_.Jp[i] : J);
       continue;
     }
     if (mat.volume_relaxation > 0.0) {
@@ -200,12 +231,13 @@ void Solver<Dim>::volume_pass() {
         J *= std::pow(J_sum / J, weight * mat.volume_relaxation);
       }
     }
-    // A liquid without tension does not expand: a particle with J > 1 has separated from
+    // A liquid without tension does not expand: a particle with J_e > 1 has separated from
     // its neighbors and keeps its rest volume.
-    if (!mat.tension) J = std::min(J, 1.0);
-    // F̃ = (V_i / (V0_i J))^{1/d} F with F volumetric for fluids: F̃ = J̃^{1/d} I.
-    p_.F[i] = std::pow(J, 1.0 / Dim) * I;
-    p_.V[i] = p_.V0[i] * J;
+    double Je = J / Jr;
+    if (!mat.tension) Je = std::min(Je, 1.0);
+    // F̃ = (V_i / (V0_i J))^{1/d} F with F volumetric for fluids: F̃_e = J̃_e^{1/d} I.
+    p_.F[i] = std::pow(Je, 1.0 / Dim) * I;
+    p_.V[i] = p_.V0[i] * Je * Jr;
   }
   fill_ghosts_volume();
 }
@@ -239,10 +271,21 @@ void Solver<Dim>::stress_pass() {
   PassTimer timer(timings_[kStress]);
   const Index n = p_.size();
   pressure_.resize(static_cast<size_t>(n));
+  if (plastic_ || mixed_) {
+    // Plastic stress from F_e and J_p, parameters mixed from c, volume J_e J_p J_r.
 #pragma omp parallel for schedule(static)
-  for (Index i = 0; i < n; ++i) {
-    p_.sigma[i] = cauchy_stress<Dim>(materials_[p_.material[i]], p_.F[i], p_.L[i]);
-    pressure_[i] = -p_.sigma[i].trace() / Dim;
+    for (Index i = 0; i < n; ++i) {
+      const MaterialParams& mat = materials_[p_.material[i]];
+      const MaterialParams& par = mat.phases > 0 ? mix_params(mat, materials_, p_.c[i]) : mat;
+      p_.sigma[i] = cauchy_stress<Dim>(par, p_.F[i], p_.L[i], p_.Jp[i], p_.Jp[i] * p_.Jr[i]);
+      pressure_[i] = -p_.sigma[i].trace() / Dim;
+    }
+  } else {
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      p_.sigma[i] = cauchy_stress<Dim>(materials_[p_.material[i]], p_.F[i], p_.L[i]);
+      pressure_[i] = -p_.sigma[i].trace() / Dim;
+    }
   }
   const Index total = n + ghosts_.size();
   wsigma_.resize(static_cast<size_t>(total));
@@ -385,6 +428,29 @@ void Solver<Dim>::deformation_pass(double dt) {
     if (materials_[p_.material[i]].kind == MaterialKind::Fluid)
       F = std::pow(std::abs(F.determinant()), 1.0 / Dim) * I;
     p_.F[i] = F;
+  }
+}
+
+template <int Dim>
+void Solver<Dim>::plasticity_pass(double dt) {
+  PassTimer timer(timings_[kPlasticity]);
+  const Index n = p_.size();
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    const MaterialParams& mat = materials_[p_.material[i]];
+    if (mat.phases > 0) {
+      const MaterialParams par = mix_params(mat, materials_, p_.c[i]);
+      // F = F_e F_p F_r with F_r = (ρ⁰_rest/ρ_rest(c))^{1/d} I: when c changes the rest
+      // volume, the total F is unchanged, so F_e absorbs (J_r^old / J_r^new)^{1/d}.
+      const double Jr = (p_.m[i] / p_.V0[i]) / par.density;
+      if (Jr != p_.Jr[i]) {
+        p_.F[i] *= std::pow(p_.Jr[i] / Jr, 1.0 / Dim);
+        p_.Jr[i] = Jr;
+      }
+      if (par.plastic()) return_mapping<Dim>(par, dt, p_.F[i], p_.Jp[i]);
+    } else if (mat.plastic()) {
+      return_mapping<Dim>(mat, dt, p_.F[i], p_.Jp[i]);
+    }
   }
 }
 

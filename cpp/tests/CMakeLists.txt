@@ -4,6 +4,8 @@ set(MLSRK_CPP_TESTS
   test_neighbor_grid
   test_correction
   test_threads
+  test_svd
+  test_return_mapping
 )
 foreach(name IN LISTS MLSRK_CPP_TESTS)
   add_executable(${name} ${name}.cpp check.hpp)

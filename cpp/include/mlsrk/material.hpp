@@ -1,13 +1,30 @@
 #pragma once
 // Constitutive models of DESIGN.md §3. Parameters are in SI units and were validated in
 // Python (python/mlsrk/materials.py) before they reach here.
+#include <algorithm>
+#include <array>
 #include <cmath>
 
+#include "mlsrk/svd.hpp"
 #include "mlsrk/types.hpp"
 
 namespace mlsrk {
 
-enum class MaterialKind : int { Fluid = 0, NeoHookean = 1 };
+// Fluid and NeoHookean are elastic (F = F_e). The others are elastoplastic, F = F_e F_p,
+// with the return mapping of return_mapping.hpp on F_e:
+//   Snow      snow_stomakhin2013: fixed-corotated elasticity, clamped singular values,
+//             hardening exp(ξ(1 − J_p));
+//   Sand      drucker_prager_klar2016: StVK on the Hencky strain, Drucker–Prager cone
+//             (friction angle, cohesion), volume correction of Tampubolon et al. 2017;
+//   VonMises  StVK–Hencky with a von Mises yield stress, optionally viscoplastic (clay,
+//             dough; add Newtonian viscosity for pastes).
+enum class MaterialKind : int { Fluid = 0, NeoHookean = 1, Snow = 2, Sand = 3, VonMises = 4 };
+
+inline bool is_plastic(MaterialKind k) { return static_cast<int>(k) >= 2; }
+
+// Mixing rules for per-phase parameters (mixture.hpp), weights are the concentrations c.
+enum class MixRule : int { Linear = 0, Geometric = 1, Harmonic = 2 };
+constexpr int kMaxPhases = 4;
 
 struct MaterialParams {
   MaterialKind kind = MaterialKind::Fluid;
@@ -25,11 +42,37 @@ struct MaterialParams {
   // Newtonian viscosity, on any material (Pa·s).
   double viscosity = 0.0;
   double bulk_viscosity = 0.0;
+  // Snow (Stomakhin et al. 2013): σ_e(F_e) ∈ [1 − θc, 1 + θs], μ, λ scaled by exp(ξ(1 − J_p)).
+  double theta_c = 2.5e-2;
+  double theta_s = 7.5e-3;
+  double hardening = 10.0;        // ξ
+  // Sand (Drucker–Prager, Klár et al. 2016).
+  double friction_angle = 0.5236; // φ (rad), in (0, π/2)
+  double cohesion = 0.0;          // c (Pa): apex of the cone at mean stress c·cot φ
+  bool volume_correction = true;  // Tampubolon et al. 2017, via log J_p
+  // von Mises: ‖dev τ‖ ≤ √(2/3) σ_y; plastic_viscosity η > 0 relaxes the excess at rate
+  // 2μ/η (Perzyna) instead of projecting at once.
+  double yield_stress = 0.0;      // σ_y (Pa)
+  double plastic_viscosity = 0.0; // η (Pa·s)
+  // Mixture: a particle's parameters are mixed from up to kMaxPhases phase materials (their
+  // indices in the solver's list) with its concentrations (mixture.hpp). phases = 0: a
+  // pure material.
+  int phases = 0;
+  std::array<int, kMaxPhases> phase_material{{0, 0, 0, 0}};
+  MixRule rule = MixRule::Linear;
+  // Yield parameters follow phase 0 (the dry/strong phase) until the other phases'
+  // total concentration 1 − c_0 passes yield_threshold, then blend into the mixed ones
+  // over yield_width (smoothstep). yield_threshold < 0: mixed like everything else.
+  double yield_threshold = -1.0;
+  double yield_width = 0.1;
 
   bool viscous() const { return viscosity > 0.0 || bulk_viscosity > 0.0; }
+  bool plastic() const { return is_plastic(kind); }
   // Speed of longitudinal waves at rest, for the CFL limit.
   double sound_speed() const {
-    const double stiffness = kind == MaterialKind::Fluid ? bulk_modulus : lambda + 2.0 * mu;
+    double stiffness = kind == MaterialKind::Fluid ? bulk_modulus : lambda + 2.0 * mu;
+    // Hardened snow is stiffer by up to kSnowHardMax (see snow_hardening).
+    if (kind == MaterialKind::Snow) stiffness *= 5.0;
     return std::sqrt(stiffness / density);
   }
 };
@@ -40,17 +83,68 @@ inline double fluid_pressure(const MaterialParams& p, double J) {
   return p.tension ? pressure : std::max(pressure, 0.0);
 }
 
-// σ = σ_e(F) + σ_v(L).
+// Snow's hardening factor exp(ξ (1 − J_p)) is clamped to [kSnowHardMin, kSnowHardMax] so
+// that compacted snow does not become arbitrarily stiff (Δt) and torn snow keeps some
+// strength, as in common MPM snow codes (e.g. taichi's mpm128).
+constexpr double kSnowHardMin = 0.1, kSnowHardMax = 5.0;
+// Hencky strain log σ needs σ > 0: singular values of F_e below this floor (nearly
+// degenerate or inverted F_e) are treated as this compression.
+constexpr double kHenckyFloor = 1e-2;
+
+inline double snow_hardening(const MaterialParams& p, double Jp) {
+  return std::clamp(std::exp(p.hardening * (1.0 - Jp)), kSnowHardMin, kSnowHardMax);
+}
+
+// Kirchhoff stress τ = (∂ψ/∂F_e) F_e^T of the elastic part of a plastic material.
 template <int Dim>
-inline Mat<Dim> cauchy_stress(const MaterialParams& p, const Mat<Dim>& F, const Mat<Dim>& L) {
+inline Mat<Dim> plastic_kirchhoff_stress(const MaterialParams& p, const Mat<Dim>& Fe, double Jp) {
+  const Svd<Dim> s = signed_svd(Fe);
+  if (p.kind == MaterialKind::Snow) {
+    // Fixed corotated (Stomakhin 2012/2013): P = 2μ(F − R) + λ(J − 1) J F^{−T},
+    // τ = P Fᵀ = 2μ(F − R)Fᵀ + λ(J − 1) J I, with R = U Vᵀ.
+    const double h = snow_hardening(p, Jp);
+    const double J = s.sigma.prod();
+    Vec<Dim> diag;
+    for (int k = 0; k < Dim; ++k) diag[k] = 2.0 * p.mu * h * (s.sigma[k] - 1.0) * s.sigma[k];
+    diag.array() += p.lambda * h * (J - 1.0) * J;
+    return s.U * diag.asDiagonal() * s.U.transpose();
+  }
+  // StVK on the Hencky strain ε = log σ: τ = U (2μ ε + λ tr(ε) I) Uᵀ (Klár et al. 2016).
+  Vec<Dim> eps;
+  for (int k = 0; k < Dim; ++k) eps[k] = std::log(std::max(s.sigma[k], kHenckyFloor));
+  Vec<Dim> diag = 2.0 * p.mu * eps;
+  diag.array() += p.lambda * eps.sum();
+  return s.U * diag.asDiagonal() * s.U.transpose();
+}
+
+// Elastic energy per unit rest volume ψ(F_e) (for tests and diagnostics).
+template <int Dim>
+inline double plastic_energy_density(const MaterialParams& p, const Mat<Dim>& Fe, double Jp) {
+  const Svd<Dim> s = signed_svd(Fe);
+  if (p.kind == MaterialKind::Snow) {
+    const double h = snow_hardening(p, Jp), J = s.sigma.prod();
+    return h * (p.mu * (s.sigma.array() - 1.0).square().sum() + 0.5 * p.lambda * (J - 1.0) * (J - 1.0));
+  }
+  Vec<Dim> eps;
+  for (int k = 0; k < Dim; ++k) eps[k] = std::log(std::max(s.sigma[k], kHenckyFloor));
+  return p.mu * eps.squaredNorm() + 0.5 * p.lambda * eps.sum() * eps.sum();
+}
+
+// σ = σ_e(F_e) + σ_v(L). F is the elastic part F_e; J_rest = J_p J_r is the volume ratio of
+// the rest of F = F_e F_p F_r, so that the Cauchy stress is τ / (J_e J_rest).
+template <int Dim>
+inline Mat<Dim> cauchy_stress(const MaterialParams& p, const Mat<Dim>& F, const Mat<Dim>& L,
+                              double Jp = 1.0, double J_rest = 1.0) {
   const Mat<Dim> I = Mat<Dim>::Identity();
   Mat<Dim> sigma;
   const double J = F.determinant();
   if (p.kind == MaterialKind::Fluid) {
     sigma = -fluid_pressure<Dim>(p, J) * I;
-  } else {
+  } else if (p.kind == MaterialKind::NeoHookean) {
     // Neo-Hookean: σ = (1/J)[μ(F Fᵀ − I) + λ log(J) I]
-    sigma = (p.mu * (F * F.transpose() - I) + p.lambda * std::log(J) * I) / J;
+    sigma = (p.mu * (F * F.transpose() - I) + p.lambda * std::log(J) * I) / (J * J_rest);
+  } else {
+    sigma = plastic_kirchhoff_stress<Dim>(p, F, Jp) / (J * J_rest);
   }
   if (p.viscous()) {
     // σ_v = μ_v [L + Lᵀ − (2/d) tr(L) I] + ζ_v tr(L) I

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "mlsrk/mixture.hpp"
 #include "mlsrk/types.hpp"
 
 namespace mlsrk {
@@ -16,7 +17,10 @@ struct ParticleData {
   std::vector<double> V;         // current volume (quadrature weight)
   std::vector<double> V0;        // rest volume
   std::vector<double> m;         // mass = ρ_rest V0
-  std::vector<Mat<Dim>> F;       // deformation gradient
+  std::vector<Mat<Dim>> F;       // elastic part F_e of F = F_e F_p F_r (F itself when elastic)
+  std::vector<double> Jp;        // det F_p, plastic volume ratio (1 for elastic materials)
+  std::vector<double> Jr;        // det F_r = ρ⁰_rest/ρ_rest(c), mixing volume ratio (1 unmixed)
+  std::vector<Concentration> c;  // phase concentrations, Σ c = 1 (e_0 when unmixed)
   std::vector<Mat<Dim>> sigma;   // Cauchy stress of the last step
   std::vector<Mat<Dim>> L;       // velocity gradient ∂u_α/∂x_β of the last step
   std::vector<std::int32_t> material;
@@ -26,7 +30,7 @@ struct ParticleData {
   Index size() const { return static_cast<Index>(x.size()); }
 
   void append(const Vec<Dim>& xi, const Vec<Dim>& ui, double Vi, double rho, std::int32_t mat,
-              bool is_kinematic = false) {
+              bool is_kinematic = false, const Concentration& ci = Concentration::UnitX()) {
     kinematic.push_back(is_kinematic ? 1 : 0);
     id.push_back(size());
     x.push_back(xi);
@@ -35,6 +39,9 @@ struct ParticleData {
     V0.push_back(Vi);
     m.push_back(rho * Vi);
     F.push_back(Mat<Dim>::Identity());
+    Jp.push_back(1.0);
+    Jr.push_back(1.0);
+    c.push_back(ci);
     sigma.push_back(Mat<Dim>::Zero());
     L.push_back(Mat<Dim>::Zero());
     material.push_back(mat);
@@ -49,6 +56,9 @@ struct ParticleData {
     permute_field(V0, order);
     permute_field(m, order);
     permute_field(F, order);
+    permute_field(Jp, order);
+    permute_field(Jr, order);
+    permute_field(c, order);
     permute_field(sigma, order);
     permute_field(L, order);
     permute_field(material, order);

@@ -1,7 +1,8 @@
 #pragma once
 // The explicit MLSRK time step (DESIGN.md §4, the talk's Algorithm 1), one function per
-// pass, called in order by step(). Phase-field passes (4, 5) and plasticity belong to
-// later issues and slot in between momentum and deformation.
+// pass, called in order by step(). Phase-field passes (4, 5) belong to a later issue and
+// slot in between momentum and deformation; the return mapping (plasticity_pass) follows
+// the F update and runs only in scenes with plastic or mixture materials.
 #include <array>
 #include <stdexcept>
 #include <string>
@@ -10,6 +11,7 @@
 #include "mlsrk/collider.hpp"
 #include "mlsrk/correction.hpp"
 #include "mlsrk/material.hpp"
+#include "mlsrk/mixture.hpp"
 #include "mlsrk/neighbor_grid.hpp"
 #include "mlsrk/particles.hpp"
 #include "mlsrk/wall_ghosts.hpp"
@@ -42,6 +44,7 @@ enum Pass : int {
   kMomentum,
   kBoundary,
   kDeformation,
+  kPlasticity,
   kAdvection,
   kCheck,
   kPassCount
@@ -49,7 +52,7 @@ enum Pass : int {
 inline const char* pass_name(int p) {
   static const char* names[kPassCount] = {"neighbors", "volume", "correction", "stress",
                                           "momentum",  "boundary", "deformation",
-                                          "advection", "check"};
+                                          "plasticity", "advection", "check"};
   return names[p];
 }
 
@@ -60,7 +63,8 @@ class Solver {
 
   int add_material(const MaterialParams& m);
   void add_particles(const std::vector<Vec<Dim>>& x, const std::vector<double>& V,
-                     const std::vector<Vec<Dim>>& u, int material, bool kinematic = false);
+                     const std::vector<Vec<Dim>>& u, int material, bool kinematic = false,
+                     const std::vector<Concentration>& c = {});
   int add_collider(const Collider<Dim>& c);
   void set_walls(bool enabled, Contact contact, double friction);
 
@@ -82,6 +86,10 @@ class Solver {
   std::vector<Collider<Dim>>& colliders() { return colliders_; }
   const std::vector<MaterialParams>& materials() const { return materials_; }
   const SolverParams& params() const { return params_; }
+  // The scene has a plastic material (return mapping runs) / a mixture (parameters from c,
+  // F_r from the rest density). Either switches on the per-particle J_p, J_r paths.
+  bool has_plastic() const { return plastic_; }
+  bool has_mixture() const { return mixed_; }
   const NeighborList& neighbors() const { return neighbors_; }
   Index ghost_count() const { return ghosts_.size(); }
   double time() const { return time_; }
@@ -102,8 +110,11 @@ class Solver {
   void force_gather();
   void momentum_pass(double dt);
   void boundary_pass(double dt);
-  // 6. velocity gradient, interpolated velocity, F update
+  // 6. velocity gradient, interpolated velocity, F update; F_r from c, return mapping
   void deformation_pass(double dt);
+  void plasticity_pass(double dt);
+  // Parameters of particle i (mixed from its concentrations for a mixture).
+  MaterialParams particle_params(Index i) const;
   // 7. position update and velocity blending
   void advection_pass(double dt);
   void check_pass();
@@ -117,6 +128,7 @@ class Solver {
   Vec<Dim> gravity_;
   CorrectionParams correction_params_;
   std::vector<MaterialParams> materials_;
+  bool plastic_ = false, mixed_ = false;
   std::vector<Collider<Dim>> colliders_;
   ParticleData<Dim> p_;
 

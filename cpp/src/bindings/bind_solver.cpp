@@ -4,6 +4,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include "mlsrk/solver.hpp"
 #include "numpy_util.hpp"
 
@@ -59,16 +61,27 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def("add_material", &S::add_material, py::arg("material"))
       .def("add_particles",
            [](S& s, const DoubleArray& x, const DoubleArray& V, const DoubleArray& u, int mat,
-              bool kinematic) {
+              bool kinematic, std::optional<DoubleArray> c) {
              auto xs = points_from<Dim>(x, "positions");
              auto us = points_from<Dim>(u, "velocities");
              if (V.ndim() != 1 || V.shape(0) != static_cast<py::ssize_t>(xs.size()))
                throw py::value_error("volumes must have shape (n,)");
              std::vector<double> Vs(V.data(), V.data() + V.shape(0));
-             s.add_particles(xs, Vs, us, mat, kinematic);
+             std::vector<Concentration> cs;
+             if (c) {
+               if (c->ndim() != 2 || c->shape(0) != static_cast<py::ssize_t>(xs.size()) ||
+                   c->shape(1) != kMaxPhases)
+                 throw py::value_error("concentrations must have shape (n, " +
+                                       std::to_string(kMaxPhases) + "), got " + shape_string(*c));
+               auto r = c->unchecked<2>();
+               cs.resize(xs.size());
+               for (size_t i = 0; i < xs.size(); ++i)
+                 for (int k = 0; k < kMaxPhases; ++k) cs[i][k] = r(i, k);
+             }
+             s.add_particles(xs, Vs, us, mat, kinematic, cs);
            },
            py::arg("positions"), py::arg("volumes"), py::arg("velocities"), py::arg("material"),
-           py::arg("kinematic") = false)
+           py::arg("kinematic") = false, py::arg("concentrations") = py::none())
       .def("add_collider", &S::add_collider, py::arg("collider"))
       .def("set_walls", &S::set_walls, py::arg("enabled"), py::arg("contact"), py::arg("friction"))
       .def("stable_dt", &S::stable_dt)
@@ -91,6 +104,8 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def_property_readonly("last_dt", &S::last_dt)
       .def_property_readonly("nnz", [](const S& s) { return s.neighbors().nnz(); })
       .def_property_readonly("ghost_count", &S::ghost_count)
+      .def_property_readonly("has_plastic", &S::has_plastic)
+      .def_property_readonly("has_mixture", &S::has_mixture)
       .def_property_readonly("timings", [](const S& s) {
              py::dict d;
              for (int p = 0; p < kPassCount; ++p) d[pass_name(p)] = s.timings()[p];
@@ -104,6 +119,9 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def_property_readonly("F", [](py::object self) { return view_of<double>(self.cast<S&>().particles().F, self); })
       .def_property_readonly("stress", [](py::object self) { return view_of<double>(self.cast<S&>().particles().sigma, self); })
       .def_property_readonly("velocity_gradient", [](py::object self) { return view_of<double>(self.cast<S&>().particles().L, self); })
+      .def_property_readonly("plastic_J", [](py::object self) { return scalar_view(self.cast<S&>().particles().Jp, self); })
+      .def_property_readonly("mixing_J", [](py::object self) { return scalar_view(self.cast<S&>().particles().Jr, self); })
+      .def_property_readonly("concentrations", [](py::object self) { return view_of<double>(self.cast<S&>().particles().c, self); })
       .def_property_readonly("volumes", [](py::object self) { return scalar_view(self.cast<S&>().particles().V, self); })
       .def_property_readonly("rest_volumes", [](py::object self) { return scalar_view(self.cast<S&>().particles().V0, self); })
       .def_property_readonly("masses", [](py::object self) { return scalar_view(self.cast<S&>().particles().m, self); })
@@ -141,7 +159,14 @@ void bind_solver(py::module_& m) {
 
   py::enum_<MaterialKind>(m, "MaterialKind")
       .value("Fluid", MaterialKind::Fluid)
-      .value("NeoHookean", MaterialKind::NeoHookean);
+      .value("NeoHookean", MaterialKind::NeoHookean)
+      .value("Snow", MaterialKind::Snow)
+      .value("Sand", MaterialKind::Sand)
+      .value("VonMises", MaterialKind::VonMises);
+  py::enum_<MixRule>(m, "MixRule")
+      .value("Linear", MixRule::Linear)
+      .value("Geometric", MixRule::Geometric)
+      .value("Harmonic", MixRule::Harmonic);
   py::enum_<ColliderShape>(m, "ColliderShape")
       .value("Plane", ColliderShape::Plane)
       .value("Box", ColliderShape::Box)
@@ -164,6 +189,19 @@ void bind_solver(py::module_& m) {
       .def_readwrite("lambda_", &MaterialParams::lambda)
       .def_readwrite("viscosity", &MaterialParams::viscosity)
       .def_readwrite("bulk_viscosity", &MaterialParams::bulk_viscosity)
+      .def_readwrite("theta_c", &MaterialParams::theta_c)
+      .def_readwrite("theta_s", &MaterialParams::theta_s)
+      .def_readwrite("hardening", &MaterialParams::hardening)
+      .def_readwrite("friction_angle", &MaterialParams::friction_angle)
+      .def_readwrite("cohesion", &MaterialParams::cohesion)
+      .def_readwrite("volume_correction", &MaterialParams::volume_correction)
+      .def_readwrite("yield_stress", &MaterialParams::yield_stress)
+      .def_readwrite("plastic_viscosity", &MaterialParams::plastic_viscosity)
+      .def_readwrite("phases", &MaterialParams::phases)
+      .def_readwrite("phase_material", &MaterialParams::phase_material)
+      .def_readwrite("rule", &MaterialParams::rule)
+      .def_readwrite("yield_threshold", &MaterialParams::yield_threshold)
+      .def_readwrite("yield_width", &MaterialParams::yield_width)
       .def("sound_speed", &MaterialParams::sound_speed);
 
   py::class_<SolverParams>(m, "SolverParams")

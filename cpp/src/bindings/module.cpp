@@ -4,10 +4,12 @@
 namespace mlsrk::bind {
 void bind_core(pybind11::module_& m);
 void bind_solver(pybind11::module_& m);
+void bind_plasticity(pybind11::module_& m);
 }
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "mlsrk compiled core (private; use the mlsrk package)";
   mlsrk::bind::bind_core(m);
   mlsrk::bind::bind_solver(m);
+  mlsrk::bind::bind_plasticity(m);
 }

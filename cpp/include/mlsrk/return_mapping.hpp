@@ -1,0 +1,167 @@
+#pragma once
+// Return mappings of the elastoplastic materials (DESIGN.md §3): given the trial elastic
+// deformation F_e (after F ← (I + LΔt) F) and the plastic volume ratio J_p = det F_p,
+// project F_e onto the elastic region and move the difference into F_p. Only J_p is
+// stored (the models need no more of F_p): F_p = F_e^{-1} F is implied.
+//
+// Properties (checked in cpp/tests/test_return_mapping.cpp and tests/test_plasticity.py):
+// the result lies on or inside the yield surface; projecting twice changes nothing; an
+// elastic state is returned unchanged; the elastic energy at fixed hardening does not
+// increase (for Snow this holds for moderate λ/μ, see the test); finite for degenerate
+// and inverted F_e.
+#include <algorithm>
+#include <cmath>
+
+#include "mlsrk/material.hpp"
+#include "mlsrk/svd.hpp"
+
+namespace mlsrk {
+
+// snow_stomakhin2013: clamp the singular values of F_e to [1 − θc, 1 + θs];
+// F_p^{n+1} = V Σ_clamped^{-1} Σ Vᵀ F_p^n, so J_p ← J_p Π σ / Π σ_clamped. An inverted
+// F_e (σ_d < 0) is clamped to 1 − θc like any compression; its volume ratio in the J_p
+// update is floored at kHenckyFloor^d so that J_p stays positive.
+template <int Dim>
+inline void return_snow(const MaterialParams& p, Mat<Dim>& Fe, double& Jp) {
+  const Svd<Dim> s = signed_svd(Fe);
+  Vec<Dim> c;
+  bool changed = false;
+  for (int k = 0; k < Dim; ++k) {
+    c[k] = std::clamp(s.sigma[k], 1.0 - p.theta_c, 1.0 + p.theta_s);
+    changed |= c[k] != s.sigma[k];
+  }
+  if (!changed) return;
+  double J_trial = s.sigma.prod();
+  J_trial = std::max(J_trial, std::pow(kHenckyFloor, Dim));
+  Jp *= J_trial / c.prod();
+  Fe = svd_compose(s, c);
+}
+
+// Drucker–Prager apex and friction coefficient. Yield: ‖dev τ‖ + α (tr τ − d p_c) ≤ 0
+// with p_c = c cot φ (Mohr–Coulomb's apex). 2D (plane strain, in-plane stress only):
+// α = sin φ / √2 is Mohr–Coulomb exactly; 3D: α = √(2/3) 2 sin φ / (3 − sin φ), the cone
+// through Mohr–Coulomb's compression meridian (Klár et al. 2016, eq. 27).
+template <int Dim>
+inline double drucker_prager_alpha(double friction_angle) {
+  const double s = std::sin(friction_angle);
+  if constexpr (Dim == 2) return s / std::sqrt(2.0);
+  return std::sqrt(2.0 / 3.0) * 2.0 * s / (3.0 - s);
+}
+
+// drucker_prager_klar2016 in Hencky strain ε = log σ (principal), with StVK-Hencky
+// τ = 2μ ε + λ tr(ε) I, and the volume correction of Tampubolon et al. 2017: v = log J_p
+// (≥ 0) is the volume a particle gained at the apex (grains separated); compression first
+// gives it back before the material resists elastically.
+//   t_apex = d p_c / (dλ + 2μ), the strain trace of the apex;
+//   tr ε + v ≥ t_apex: apex (or still loose): ε = (clamp(tr ε, 0, t_apex)/d) I, i.e. no
+//       tension beyond cohesion, and no tension at all made out of stored gain;
+//   else ε_c = ε + (s/d) I with s = min(v, max(−tr ε, 0)) (the gain cancels compression,
+//       never creates tension), t = tr ε_c, δγ = ‖ε̂‖ + α (dλ + 2μ)/(2μ) (t − t_apex);
+//       δγ > 0: ε = ε_c − δγ ε̂/‖ε̂‖ (onto the cone, volume kept: no dilatancy), else ε_c.
+// J_p ← J_p det F_e^trial / det F_e^{n+1}; log J_p ≥ 0 stays true. Each branch moves
+// |tr ε| and ‖ε̂‖ toward 0, so the StVK-Hencky energy never increases, and a projected
+// state lands in the same branch again (idempotent).
+template <int Dim>
+inline void return_sand(const MaterialParams& p, Mat<Dim>& Fe, double& Jp) {
+  const Svd<Dim> s = signed_svd(Fe);
+  Vec<Dim> eps;
+  bool changed = false;
+  for (int k = 0; k < Dim; ++k) {
+    eps[k] = std::log(std::max(s.sigma[k], kHenckyFloor));
+    changed |= s.sigma[k] < kHenckyFloor;
+  }
+  const double log_trial = eps.sum();  // tr ε_trial = log det F_e^trial
+  const double v = p.volume_correction ? std::log(Jp) : 0.0;
+  const double stiff = Dim * p.lambda + 2.0 * p.mu;
+  const double t_apex =
+      p.cohesion > 0.0 ? Dim * p.cohesion / std::tan(p.friction_angle) / stiff : 0.0;
+  if (log_trial + v >= t_apex) {
+    eps.setConstant(std::clamp(log_trial, 0.0, t_apex) / Dim);
+    changed = true;
+  } else {
+    const double shift = std::min(v, std::max(-log_trial, 0.0));
+    if (shift > 0.0) {
+      eps.array() += shift / Dim;
+      changed = true;
+    }
+    const double t = eps.sum();
+    const Vec<Dim> dev = eps.array() - t / Dim;
+    const double norm = dev.norm();
+    const double dgamma =
+        norm + drucker_prager_alpha<Dim>(p.friction_angle) * stiff / (2.0 * p.mu) * (t - t_apex);
+    if (dgamma > 0.0 && norm > 0.0) {
+      eps -= (dgamma / norm) * dev;
+      changed = true;
+    }
+  }
+  // An elastic state without stored volume gain is left bit for bit (no SVD round trip).
+  if (!changed) return;
+  Fe = svd_compose(s, Vec<Dim>(eps.array().exp()));
+  Jp = std::exp(std::max(std::log(Jp) + log_trial - eps.sum(), 0.0));
+}
+
+// von Mises on the Hencky strain: ‖dev τ‖ = 2μ ‖ε̂‖ ≤ √(2/3) σ_y. Rate-independent
+// (η = 0): ε̂ is scaled back to the radius r = √(2/3) σ_y / (2μ). Viscoplastic (η > 0,
+// Perzyna, backward Euler): the plastic increment is δγ = (‖ε̂‖ − r) / (1 + η/(2μ Δt)), so
+// η → 0 recovers the projection and a large η lets the state sit outside the surface and
+// relax toward it over about η/(2μ) seconds.
+// Plastic flow is isochoric: J_p does not change.
+template <int Dim>
+inline void return_von_mises(const MaterialParams& p, double dt, Mat<Dim>& Fe, double& /*Jp*/) {
+  const Svd<Dim> s = signed_svd(Fe);
+  Vec<Dim> eps;
+  bool floored = false;
+  for (int k = 0; k < Dim; ++k) {
+    eps[k] = std::log(std::max(s.sigma[k], kHenckyFloor));
+    floored |= s.sigma[k] < kHenckyFloor;
+  }
+  const double t = eps.sum();
+  const Vec<Dim> dev = eps.array() - t / Dim;
+  const double norm = dev.norm();
+  const double r = std::sqrt(2.0 / 3.0) * p.yield_stress / (2.0 * p.mu);
+  const double excess = norm - r;
+  if (excess <= 0.0 && !floored) return;
+  if (excess > 0.0) {
+    double dgamma = excess;
+    if (p.plastic_viscosity > 0.0) dgamma = excess / (1.0 + p.plastic_viscosity / (2.0 * p.mu * dt));
+    eps -= (dgamma / norm) * dev;
+  }
+  Fe = svd_compose(s, Vec<Dim>(eps.array().exp()));
+}
+
+// Dispatch on the material kind; elastic kinds are left alone.
+template <int Dim>
+inline void return_mapping(const MaterialParams& p, double dt, Mat<Dim>& Fe, double& Jp) {
+  switch (p.kind) {
+    case MaterialKind::Snow: return_snow<Dim>(p, Fe, Jp); break;
+    case MaterialKind::Sand: return_sand<Dim>(p, Fe, Jp); break;
+    case MaterialKind::VonMises: return_von_mises<Dim>(p, dt, Fe, Jp); break;
+    default: break;
+  }
+}
+
+// Distance outside the yield surface, in the units of the model's criterion (≤ 0 inside,
+// 0 on it), for tests: Snow max over k of the clamp violation of σ_k; Sand
+// ‖dev τ‖ + α (tr τ − d p_c) (Pa, Kirchhoff); VonMises ‖dev τ‖ − √(2/3) σ_y (Pa).
+template <int Dim>
+inline double yield_function(const MaterialParams& p, const Mat<Dim>& Fe) {
+  const Svd<Dim> s = signed_svd(Fe);
+  if (p.kind == MaterialKind::Snow) {
+    double f = -1e300;
+    for (int k = 0; k < Dim; ++k)
+      f = std::max({f, (1.0 - p.theta_c) - s.sigma[k], s.sigma[k] - (1.0 + p.theta_s)});
+    return f;
+  }
+  Vec<Dim> eps;
+  for (int k = 0; k < Dim; ++k) eps[k] = std::log(std::max(s.sigma[k], kHenckyFloor));
+  const double t = eps.sum();
+  const double dev_norm = 2.0 * p.mu * (eps.array() - t / Dim).matrix().norm();
+  if (p.kind == MaterialKind::VonMises) return dev_norm - std::sqrt(2.0 / 3.0) * p.yield_stress;
+  const double trace_tau = (Dim * p.lambda + 2.0 * p.mu) * t;
+  const double apex = p.cohesion > 0.0 ? Dim * p.cohesion / std::tan(p.friction_angle) : 0.0;
+  // Beyond the apex (tension), the distance is the excess trace.
+  return std::max(dev_norm + drucker_prager_alpha<Dim>(p.friction_angle) * (trace_tau - apex),
+                  trace_tau - apex);
+}
+
+}  // namespace mlsrk

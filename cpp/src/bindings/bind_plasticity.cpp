@@ -1,0 +1,118 @@
+// Bindings for the constitutive building blocks of plasticity (svd.hpp,
+// return_mapping.hpp, mixture.hpp), vectorized over particles, for tests and diagnostics:
+// mlsrk._core.signed_svd, return_mapping, yield_function, energy_density, mix_params.
+#include <pybind11/stl.h>
+
+#include "mlsrk/mixture.hpp"
+#include "mlsrk/return_mapping.hpp"
+#include "mlsrk/svd.hpp"
+#include "numpy_util.hpp"
+
+namespace mlsrk::bind {
+
+namespace {
+
+// (n, d, d) C-order array → matrices, checking the shape; d from the array.
+template <int Dim>
+std::vector<Mat<Dim>> matrices_from(const DoubleArray& a, const char* name) {
+  if (a.ndim() != 3 || a.shape(1) != Dim || a.shape(2) != Dim)
+    throw py::value_error(std::string(name) + " must have shape (n, " + std::to_string(Dim) + ", " +
+                          std::to_string(Dim) + "), got " + shape_string(a));
+  std::vector<Mat<Dim>> out(static_cast<size_t>(a.shape(0)));
+  auto r = a.unchecked<3>();
+  for (py::ssize_t i = 0; i < a.shape(0); ++i)
+    for (int p = 0; p < Dim; ++p)
+      for (int q = 0; q < Dim; ++q) out[i](p, q) = r(i, p, q);
+  return out;
+}
+
+template <int Dim>
+py::array_t<double> matrices_to(const std::vector<Mat<Dim>>& v) {
+  py::array_t<double> out({static_cast<py::ssize_t>(v.size()), static_cast<py::ssize_t>(Dim),
+                           static_cast<py::ssize_t>(Dim)});
+  auto w = out.mutable_unchecked<3>();
+  for (size_t i = 0; i < v.size(); ++i)
+    for (int p = 0; p < Dim; ++p)
+      for (int q = 0; q < Dim; ++q) w(i, p, q) = v[i](p, q);
+  return out;
+}
+
+int dim_of(const DoubleArray& F) {
+  if (F.ndim() != 3 || F.shape(1) != F.shape(2) || (F.shape(1) != 2 && F.shape(1) != 3))
+    throw py::value_error("F must have shape (n, 2, 2) or (n, 3, 3), got " + shape_string(F));
+  return static_cast<int>(F.shape(1));
+}
+
+std::vector<double> scalars_from(const DoubleArray& a, py::ssize_t n, const char* name) {
+  if (a.ndim() != 1 || a.shape(0) != n)
+    throw py::value_error(std::string(name) + " must have shape (" + std::to_string(n) + ",), got " +
+                          shape_string(a));
+  return std::vector<double>(a.data(), a.data() + n);
+}
+
+template <int Dim>
+py::tuple svd_dim(const DoubleArray& Fa) {
+  auto F = matrices_from<Dim>(Fa, "F");
+  std::vector<Mat<Dim>> U(F.size()), V(F.size());
+  py::array_t<double> sig({static_cast<py::ssize_t>(F.size()), static_cast<py::ssize_t>(Dim)});
+  auto w = sig.mutable_unchecked<2>();
+  for (size_t i = 0; i < F.size(); ++i) {
+    const Svd<Dim> s = signed_svd(F[i]);
+    U[i] = s.U;
+    V[i] = s.V;
+    for (int k = 0; k < Dim; ++k) w(i, k) = s.sigma[k];
+  }
+  return py::make_tuple(matrices_to<Dim>(U), sig, matrices_to<Dim>(V));
+}
+
+template <int Dim>
+py::tuple return_mapping_dim(const MaterialParams& p, const DoubleArray& Fa, const DoubleArray& Ja,
+                             double dt) {
+  auto F = matrices_from<Dim>(Fa, "F");
+  auto Jp = scalars_from(Ja, Fa.shape(0), "Jp");
+  for (size_t i = 0; i < F.size(); ++i) return_mapping<Dim>(p, dt, F[i], Jp[i]);
+  return py::make_tuple(matrices_to<Dim>(F), py::array_t<double>(Jp.size(), Jp.data()));
+}
+
+template <int Dim>
+py::array_t<double> yield_dim(const MaterialParams& p, const DoubleArray& Fa) {
+  auto F = matrices_from<Dim>(Fa, "F");
+  std::vector<double> out(F.size());
+  for (size_t i = 0; i < F.size(); ++i) out[i] = yield_function<Dim>(p, F[i]);
+  return py::array_t<double>(out.size(), out.data());
+}
+
+template <int Dim>
+py::array_t<double> energy_dim(const MaterialParams& p, const DoubleArray& Fa, const DoubleArray& Ja) {
+  auto F = matrices_from<Dim>(Fa, "F");
+  auto Jp = scalars_from(Ja, Fa.shape(0), "Jp");
+  std::vector<double> out(F.size());
+  for (size_t i = 0; i < F.size(); ++i) out[i] = plastic_energy_density<Dim>(p, F[i], Jp[i]);
+  return py::array_t<double>(out.size(), out.data());
+}
+
+}  // namespace
+
+void bind_plasticity(py::module_& m) {
+  m.def("signed_svd", [](const DoubleArray& F) {
+    return dim_of(F) == 2 ? svd_dim<2>(F) : svd_dim<3>(F);
+  }, py::arg("F"), "F = U diag(σ) Vᵀ with rotations U, V; returns (U, σ, V), σ_d < 0 when det F < 0.");
+  m.def("return_mapping", [](const MaterialParams& p, const DoubleArray& F, const DoubleArray& Jp, double dt) {
+    return dim_of(F) == 2 ? return_mapping_dim<2>(p, F, Jp, dt) : return_mapping_dim<3>(p, F, Jp, dt);
+  }, py::arg("material"), py::arg("F"), py::arg("Jp"), py::arg("dt") = 1e-4,
+     "Projects trial elastic deformation gradients; returns (F_e, J_p).");
+  m.def("yield_function", [](const MaterialParams& p, const DoubleArray& F) {
+    return dim_of(F) == 2 ? yield_dim<2>(p, F) : yield_dim<3>(p, F);
+  }, py::arg("material"), py::arg("F"), "≤ 0 inside the yield surface, 0 on it.");
+  m.def("energy_density", [](const MaterialParams& p, const DoubleArray& F, const DoubleArray& Jp) {
+    return dim_of(F) == 2 ? energy_dim<2>(p, F, Jp) : energy_dim<3>(p, F, Jp);
+  }, py::arg("material"), py::arg("F"), py::arg("Jp"), "Elastic energy per rest volume ψ(F_e) (J/m^d).");
+  m.def("mix_params", [](const MaterialParams& mix, const std::vector<MaterialParams>& materials,
+                         const std::vector<double>& c) {
+    if (c.size() != static_cast<size_t>(kMaxPhases))
+      throw py::value_error("c must have " + std::to_string(kMaxPhases) + " entries");
+    return mix_params(mix, materials, Concentration(c[0], c[1], c[2], c[3]));
+  }, py::arg("mixture"), py::arg("materials"), py::arg("c"));
+}
+
+}  // namespace mlsrk::bind
