@@ -1,13 +1,13 @@
 """mlsrk: Moving Least Square Reproducing Kernel particle simulation of multiphase continua
 (Chen et al., SIGGRAPH Asia 2020).
 
-Public surface: Simulation; materials Fluid, NeoHookean; shapes Box, Sphere, Cylinder and
+Public surface: Simulation; materials Fluid, NeoHookean, Snow, Sand, VonMises, Mixture; shapes Box, Sphere, Cylinder and
 sample(); colliders Plane (and the shapes); shape_functions(); threads."""
 
 from . import _core
 from ._core import DivergenceError
 from .colliders import Plane
-from .materials import Fluid, NeoHookean
+from .materials import Fluid, Mixture, NeoHookean, Sand, Snow, VonMises
 from .shape_functions import ShapeFunctions, shape_functions
 from .output import FrameWriter, read_results
 from .shapes import Box, Cylinder, Difference, Intersection, Sphere, Union, sample
@@ -29,7 +29,7 @@ def get_num_threads() -> int:
 
 __all__ = [
     "Simulation", "ParticleGroup", "RunSummary", "DivergenceError",
-    "Fluid", "NeoHookean", "Box", "Sphere", "Cylinder", "Union", "Intersection", "Difference",
+    "Fluid", "NeoHookean", "Snow", "Sand", "VonMises", "Mixture", "Box", "Sphere", "Cylinder", "Union", "Intersection", "Difference",
     "Plane", "sample", "FrameWriter", "read_results",
     "ShapeFunctions", "shape_functions", "set_num_threads", "get_num_threads",
 ]

@@ -3,7 +3,10 @@ construction, and knows how to describe itself to the C++ core."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, asdict
+
+import numpy as np
 
 from . import _core, _validate
 
@@ -110,4 +113,247 @@ class NeoHookean:
         return {"type": "NeoHookean", **asdict(self)}
 
 
-Material = Fluid | NeoHookean
+def _lame(E: float, nu: float) -> tuple[float, float]:
+    return E / (2.0 * (1.0 + nu)), E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
+
+
+@dataclass(frozen=True)
+class _Elastoplastic:
+    """Shared fields of the elastoplastic materials (F = F_e F_p, return mapping on F_e).
+
+    density: ρ (kg/m³, > 0). youngs_modulus: E (Pa, > 0). poisson_ratio: ν in (−1, 0.5).
+    viscosity, bulk_viscosity: optional Newtonian part (Pa·s, ≥ 0). In 2D the models are
+    plane strain with in-plane stress only."""
+
+    density: float
+    youngs_modulus: float
+    poisson_ratio: float
+
+    def _check_elastic(self):
+        _validate.positive("density", self.density)
+        _validate.positive("youngs_modulus", self.youngs_modulus)
+        _validate.in_range("poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True,
+                           hi_open=True)
+        _validate.positive("viscosity", self.viscosity, allow_zero=True)
+        _validate.positive("bulk_viscosity", self.bulk_viscosity, allow_zero=True)
+
+    @property
+    def mu(self) -> float:
+        return _lame(self.youngs_modulus, self.poisson_ratio)[0]
+
+    @property
+    def lam(self) -> float:
+        return _lame(self.youngs_modulus, self.poisson_ratio)[1]
+
+    @property
+    def sound_speed(self) -> float:
+        return self.to_core().sound_speed()
+
+    def _core_base(self, kind) -> "_core.MaterialParams":
+        p = _core.MaterialParams()
+        p.kind = kind
+        p.density = float(self.density)
+        p.mu = float(self.mu)
+        p.lambda_ = float(self.lam)
+        p.viscosity = float(self.viscosity)
+        p.bulk_viscosity = float(self.bulk_viscosity)
+        return p
+
+    def describe(self) -> dict:
+        return {"type": type(self).__name__, **asdict(self)}
+
+
+@dataclass(frozen=True)
+class Snow(_Elastoplastic):
+    """Snow of Stomakhin et al. 2013 (snow_stomakhin2013): fixed-corotated elasticity on F_e,
+    singular values of F_e clamped to [1 − θc, 1 + θs], Lamé parameters hardened by
+    exp(ξ (1 − J_p)) (clamped to [0.1, 5]).
+
+    Defaults are the paper's: E = 1.4e5 Pa, ν = 0.2, θc = 2.5e-2 (critical compression,
+    in (0, 1)), θs = 7.5e-3 (critical stretch, > 0), ξ = 10 (hardening, ≥ 0),
+    ρ = 400 kg/m³."""
+
+    density: float = 400.0
+    youngs_modulus: float = 1.4e5
+    poisson_ratio: float = 0.2
+    theta_c: float = 2.5e-2
+    theta_s: float = 7.5e-3
+    hardening: float = 10.0
+    viscosity: float = 0.0
+    bulk_viscosity: float = 0.0
+
+    def __post_init__(self):
+        self._check_elastic()
+        _validate.in_range("theta_c", self.theta_c, 0.0, 1.0, lo_open=True, hi_open=True)
+        _validate.positive("theta_s", self.theta_s)
+        _validate.in_range("hardening", self.hardening, 0.0, 100.0)
+
+    def to_core(self) -> "_core.MaterialParams":
+        p = self._core_base(_core.MaterialKind.Snow)
+        p.theta_c, p.theta_s, p.hardening = float(self.theta_c), float(self.theta_s), float(self.hardening)
+        return p
+
+
+@dataclass(frozen=True)
+class Sand(_Elastoplastic):
+    """Granular material of Klár et al. 2016 (drucker_prager_klar2016): StVK on the Hencky
+    strain of F_e, Drucker–Prager cone matched to Mohr–Coulomb (exactly in 2D plane strain,
+    on the compression meridian in 3D), no tension beyond the cohesion, no dilatancy.
+
+    friction_angle: φ in degrees, in (0, 90); a dry pile's repose angle. cohesion: c (Pa,
+    ≥ 0); the cone's apex sits at mean stress c·cot φ. volume_correction: give back the
+    volume gained while grains were apart before resisting compression (Tampubolon et al.
+    2017). Defaults: ρ = 1600 kg/m³, E = 3.5e5 Pa (soft, for a large Δt; real sand is much
+    stiffer), ν = 0.3, φ = 30°."""
+
+    density: float = 1600.0
+    youngs_modulus: float = 3.5e5
+    poisson_ratio: float = 0.3
+    friction_angle: float = 30.0
+    cohesion: float = 0.0
+    volume_correction: bool = True
+    viscosity: float = 0.0
+    bulk_viscosity: float = 0.0
+
+    def __post_init__(self):
+        self._check_elastic()
+        _validate.in_range("friction_angle", self.friction_angle, 0.0, 90.0, lo_open=True,
+                           hi_open=True)
+        _validate.positive("cohesion", self.cohesion, allow_zero=True)
+
+    def to_core(self) -> "_core.MaterialParams":
+        p = self._core_base(_core.MaterialKind.Sand)
+        p.friction_angle = math.radians(float(self.friction_angle))
+        p.cohesion = float(self.cohesion)
+        p.volume_correction = bool(self.volume_correction)
+        return p
+
+
+@dataclass(frozen=True)
+class VonMises(_Elastoplastic):
+    """Clay, dough and pastes: StVK on the Hencky strain of F_e with a von Mises yield
+    surface ‖dev τ‖ ≤ √(2/3) σ_y, isochoric plastic flow.
+
+    yield_stress: σ_y (Pa, > 0). plastic_viscosity: η (Pa·s, ≥ 0); 0 projects onto the
+    surface at once (rate independent), η > 0 is Perzyna viscoplasticity (the excess stress
+    relaxes over ~η/(2μ) s). viscosity: Newtonian part on top (a Bingham-like paste).
+    Defaults: ρ = 1500 kg/m³, E = 2e5 Pa, ν = 0.3, σ_y = 2e3 Pa."""
+
+    density: float = 1500.0
+    youngs_modulus: float = 2e5
+    poisson_ratio: float = 0.3
+    yield_stress: float = 2e3
+    plastic_viscosity: float = 0.0
+    viscosity: float = 0.0
+    bulk_viscosity: float = 0.0
+
+    def __post_init__(self):
+        self._check_elastic()
+        _validate.positive("yield_stress", self.yield_stress)
+        _validate.positive("plastic_viscosity", self.plastic_viscosity, allow_zero=True)
+
+    def to_core(self) -> "_core.MaterialParams":
+        p = self._core_base(_core.MaterialKind.VonMises)
+        p.yield_stress = float(self.yield_stress)
+        p.plastic_viscosity = float(self.plastic_viscosity)
+        return p
+
+
+_RULES = {"linear": "Linear", "geometric": "Geometric", "harmonic": "Harmonic"}
+MAX_PHASES = 4
+
+
+@dataclass(frozen=True)
+class Mixture:
+    """A material whose parameters depend on per-particle concentrations c (volume
+    fractions of the phases, Σ c = 1; prescribed, see Simulation.set_concentrations).
+
+    phases: 1 to 4 materials of one type (e.g. dry and wet Sand, or a strong and a weak
+    VonMises). rule: how moduli, bulk modulus and viscosities mix: "linear" Σ c_k q_k
+    (Voigt, default), "geometric" Π q_k^{c_k} (log-linear, usual for viscosity), "harmonic"
+    1/Σ(c_k/q_k) (Reuss, the soft phase dominates). Rest density always mixes linearly,
+    ρ_rest(c) = Σ c_k ρ_k, and a change of it changes the particle's rest volume:
+    F = F_e F_p F_r with F_r = (ρ⁰_rest/ρ_rest(c))^{1/d} I (mass is kept).
+    Yield parameters (θc, θs, friction angle, cohesion, yield stress, plastic viscosity)
+    mix with the same rule, then blend from phase 0's (the dry/strong phase) by
+    s = smoothstep((1 − c_0 − yield_threshold)/yield_width): a particle keeps phase 0's
+    strength until the other phases pass the threshold. yield_threshold: in [0, 1), or
+    None (default) for plain mixing; yield_width: in (0, 1]."""
+
+    phases: tuple
+    rule: str = "linear"
+    yield_threshold: float | None = None
+    yield_width: float = 0.1
+
+    def __post_init__(self):
+        phases = tuple(self.phases)
+        object.__setattr__(self, "phases", phases)
+        if not 1 <= len(phases) <= MAX_PHASES:
+            raise ValueError(f"phases must hold 1 to {MAX_PHASES} materials, got {len(phases)}")
+        kinds = {type(m) for m in phases}
+        if len(kinds) != 1 or not issubclass(next(iter(kinds)), (Fluid, NeoHookean, _Elastoplastic)):
+            raise ValueError(f"phases must be materials of one type (Fluid, NeoHookean, Snow, Sand "
+                             f"or VonMises), got {[type(m).__name__ for m in phases]}")
+        if self.rule not in _RULES:
+            raise ValueError(f"rule must be one of {sorted(_RULES)}, got {self.rule!r}")
+        if self.yield_threshold is not None:
+            _validate.in_range("yield_threshold", self.yield_threshold, 0.0, 1.0, hi_open=True)
+        _validate.in_range("yield_width", self.yield_width, 0.0, 1.0, lo_open=True)
+
+    @property
+    def num_phases(self) -> int:
+        return len(self.phases)
+
+    @property
+    def plastic(self) -> bool:
+        return isinstance(self.phases[0], _Elastoplastic)
+
+    def to_core(self, phase_indices) -> "_core.MaterialParams":
+        p = self.phases[0].to_core()
+        p.phases = len(self.phases)
+        idx = list(phase_indices) + [0] * (MAX_PHASES - len(phase_indices))
+        p.phase_material = idx
+        p.rule = getattr(_core.MixRule, _RULES[self.rule])
+        p.yield_threshold = -1.0 if self.yield_threshold is None else float(self.yield_threshold)
+        p.yield_width = float(self.yield_width)
+        return p
+
+    def params(self, c) -> "_core.MaterialParams":
+        """The mixed core parameters at concentrations c (for inspection and tests)."""
+        c = concentration_vector(c, len(self.phases))
+        mats = [m.to_core() for m in self.phases]
+        return _core.mix_params(self.to_core(range(len(self.phases))), mats, list(c))
+
+    def describe(self) -> dict:
+        return {"type": "Mixture", "phases": [m.describe() for m in self.phases], "rule": self.rule,
+                "yield_threshold": self.yield_threshold, "yield_width": self.yield_width}
+
+
+def concentration_vector(c, k: int, *, name: str = "concentration") -> np.ndarray:
+    """One concentration vector of k phases checked (finite, ≥ 0, Σ = 1 within 1e-6),
+    zero-padded to MAX_PHASES."""
+    a = np.atleast_2d(np.asarray(c, dtype=float))
+    return concentration_rows(a, k, name=name)[0]
+
+
+def concentration_rows(a, k: int, *, name: str = "concentration") -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] != k:
+        raise ValueError(f"{name} must have {k} entries per particle (one per phase), got shape {a.shape}")
+    bad = np.flatnonzero(~np.all(np.isfinite(a) & (a >= 0.0), axis=1))
+    if bad.size:
+        raise ValueError(f"{name} must be finite and >= 0; bad rows {bad[:10].tolist()}")
+    s = a.sum(axis=1)
+    bad = np.flatnonzero(np.abs(s - 1.0) > 1e-6)
+    if bad.size:
+        raise ValueError(f"{name} must sum to 1 per particle; rows {bad[:10].tolist()} sum to "
+                         f"{s[bad[:3]].tolist()}")
+    out = np.zeros((len(a), MAX_PHASES))
+    out[:, :k] = a / s[:, None]
+    return out
+
+
+PLASTIC = (Snow, Sand, VonMises)
+Material = Fluid | NeoHookean | Snow | Sand | VonMises | Mixture

@@ -9,7 +9,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core, _validate, colliders as _colliders, shapes as _shapes
-from .materials import Fluid, NeoHookean
+from . import materials as _materials
+from .materials import PLASTIC, Fluid, Mixture, NeoHookean
+
+_MATERIAL_TYPES = (Fluid, NeoHookean, *PLASTIC, Mixture)
 
 
 @dataclass
@@ -124,30 +127,55 @@ class Simulation:
 
     # ---- scene -----------------------------------------------------------------------
     def _material(self, material) -> int:
-        if not isinstance(material, (Fluid, NeoHookean)):
-            raise ValueError(f"material must be an mlsrk material (Fluid, NeoHookean), got {material!r}")
+        if not isinstance(material, _MATERIAL_TYPES):
+            raise ValueError("material must be an mlsrk material (Fluid, NeoHookean, Snow, Sand, "
+                             f"VonMises, Mixture), got {material!r}")
         if material not in self._material_index:
-            self._material_index[material] = self._solver.add_material(material.to_core())
+            if isinstance(material, Mixture):  # phases first: the mixture refers to them
+                params = material.to_core([self._material(m) for m in material.phases])
+            else:
+                params = material.to_core()
+            self._material_index[material] = self._solver.add_material(params)
             self.materials.append(material)
         return self._material_index[material]
 
+    def _concentrations_for(self, material, concentration, x) -> np.ndarray | None:
+        if concentration is None:
+            return None
+        if not isinstance(material, Mixture):
+            raise ValueError("concentration is only for Mixture materials, got material "
+                             f"{type(material).__name__}")
+        k = material.num_phases
+        c = concentration(x.copy()) if callable(concentration) else concentration
+        c = np.asarray(c, dtype=float)
+        if c.ndim == 1:
+            c = np.broadcast_to(c, (len(x), c.shape[0]))
+        if c.shape[0] != len(x):
+            raise ValueError(f"concentration must have {len(x)} rows (one per particle), got {c.shape}")
+        return np.ascontiguousarray(_materials.concentration_rows(c, k))
+
     def add(self, shape, material, *, velocity=None, jitter: float = 0.0, seed: int = 0,
-            kinematic: bool = False) -> ParticleGroup:
+            kinematic: bool = False, concentration=None) -> ParticleGroup:
         """Fills `shape` (mlsrk.Box, Sphere, Cylinder, ...) with particles on the lattice of
         side `spacing` (jittered by up to jitter·spacing per axis) of `material`, with
         initial `velocity` (d numbers, or a function of positions (n, d) -> (n, d)).
         kinematic=True makes the particles move with their initial velocity forever (a
-        clamp when zero, a driver otherwise) while still carrying stress."""
+        clamp when zero, a driver otherwise) while still carrying stress.
+        concentration (Mixture materials only): k phase fractions (Σ = 1), one vector for
+        all particles or a function of positions (n, d) -> (n, k); default: pure phase 0.
+        The initial concentrations set each particle's rest density (F_r = I at start)."""
         if getattr(shape, "dim", self.dim) != self.dim:
             raise ValueError(f"shape is {shape.dim}D but the simulation is {self.dim}D")
         x, V = _shapes.sample(shape, self.spacing, jitter=jitter, seed=seed)
         if len(x) == 0:
             raise ValueError(f"shape {shape!r} holds no lattice point at spacing {self.spacing}")
-        return self.add_particles(x, V, material, velocity=velocity, kinematic=kinematic)
+        return self.add_particles(x, V, material, velocity=velocity, kinematic=kinematic,
+                                  concentration=concentration)
 
     def add_particles(self, positions, volumes, material, *, velocity=None,
-                      kinematic: bool = False) -> ParticleGroup:
-        """Adds particles at given positions (n, d) with volumes (n,) or one number (m^d)."""
+                      kinematic: bool = False, concentration=None) -> ParticleGroup:
+        """Adds particles at given positions (n, d) with volumes (n,) or one number (m^d);
+        concentration as in add()."""
         if self._solver.steps > 0:
             raise ValueError("particles can only be added before the first step")
         x = _validate.points("positions", positions, self.dim)
@@ -160,9 +188,10 @@ class Simulation:
             u = np.broadcast_to(np.asarray(velocity, dtype=float), x.shape).copy()
         if u.shape != x.shape or not np.all(np.isfinite(u)):
             raise ValueError(f"velocity must give finite values of shape {x.shape}, got {u.shape}")
+        c = self._concentrations_for(material, concentration, x)
         k = self._material(material)
         first = self._solver.size
-        self._solver.add_particles(x, V, np.ascontiguousarray(u), k, bool(kinematic))
+        self._solver.add_particles(x, V, np.ascontiguousarray(u), k, bool(kinematic), c)
         group = ParticleGroup(np.arange(first, first + len(x)), k)
         self._groups.append(group)
         return group
@@ -270,6 +299,10 @@ class Simulation:
             "velocity": self.velocities, "material": self.material_ids, "pressure": self.pressure,
             "J": J, "volume": self.volumes, "stress": self.stress, "id": self.ids,
         }
+        if self._solver.has_plastic:
+            all_fields["plastic_J"] = self.plastic_J
+        if self._solver.has_mixture:
+            all_fields["concentration"] = self.concentrations
         names = all_fields.keys() if fields is None else fields
         return {k: np.ascontiguousarray(all_fields[k][order]) for k in names}
 
@@ -319,6 +352,56 @@ class Simulation:
     def F(self) -> np.ndarray:
         """(n, d, d) deformation gradients."""
         return self._solver.F
+
+    @property
+    def plastic_J(self) -> np.ndarray:
+        """(n,) J_p = det F_p, the plastic volume ratio (1 for elastic materials). For plastic
+        materials F holds the elastic part F_e; the volume is V0 J_e J_p J_r."""
+        return self._solver.plastic_J
+
+    @property
+    def mixing_J(self) -> np.ndarray:
+        """(n,) J_r = det F_r = ρ⁰_rest/ρ_rest(c), the rest-volume change from mixing."""
+        return self._solver.mixing_J
+
+    @property
+    def num_phases(self) -> int:
+        """Largest phase count among the scene's Mixture materials (1 without mixtures)."""
+        return max([m.num_phases for m in self.materials if isinstance(m, Mixture)], default=1)
+
+    @property
+    def concentrations(self) -> np.ndarray:
+        """(n, k) view of the phase concentrations (k = num_phases; particles of a material
+        with fewer phases have zeros beyond theirs, unmixed particles (1, 0, ...)).
+        Prescribed: nothing evolves them yet. Write through set_concentrations, which
+        checks Σ c = 1."""
+        return self._solver.concentrations[:, :self.num_phases]
+
+    def set_concentrations(self, values, material=None) -> None:
+        """Prescribes the concentrations of the particles of Mixture materials (all, or of
+        `material`): values is a function of positions (m, d) -> (m, k) or an array (m, k)
+        in storage order for those particles (k phases of their mixture, rows summing
+        to 1). Takes effect at the next step: parameters are re-mixed and the rest density
+        change enters F_r."""
+        targets = [m for m in self.materials if isinstance(m, Mixture)]
+        if material is not None:
+            if material not in targets:
+                raise ValueError(f"material {material!r} is not a Mixture of this simulation")
+            targets = [material]
+        if not targets:
+            raise ValueError("set_concentrations needs a Mixture material in the simulation")
+        ids = self.material_ids
+        view = self._solver.concentrations
+        for m in targets:
+            sel = np.flatnonzero(ids == self._material_index[m])
+            c = values(self.positions[sel].copy()) if callable(values) else values
+            c = np.asarray(c, dtype=float)
+            if c.ndim == 1:
+                c = np.broadcast_to(c, (len(sel), c.shape[0]))
+            if c.shape[0] != len(sel):
+                raise ValueError(f"concentrations must have {len(sel)} rows (particles of the "
+                                 f"mixture), got {c.shape}")
+            view[sel] = _materials.concentration_rows(c, m.num_phases, name="concentrations")
 
     @property
     def stress(self) -> np.ndarray:
@@ -388,8 +471,10 @@ class Simulation:
         return np.sum(np.cross(x, mu), axis=0)
 
     def elastic_energy(self) -> float:
-        """Σ V0 ψ(F): Neo-Hookean ψ = μ/2 (tr FᵀF − d) − μ log J + λ/2 log² J; fluid
-        ψ = K/γ [(J^{1−γ} − 1)/(γ − 1) + J − 1] (the EOS's potential)."""
+        """Σ V0 ψ(F_e): Neo-Hookean ψ = μ/2 (tr FᵀF − d) − μ log J + λ/2 log² J; fluid
+        ψ = K/γ [(J^{1−γ} − 1)/(γ − 1) + J − 1] (the EOS's potential); Snow fixed-corotated
+        with hardening, Sand/VonMises μ‖ε‖² + λ/2 tr²ε on the Hencky strain of F_e; mixtures
+        with each particle's mixed parameters (a Python loop: diagnostics only)."""
         F, V0, mat = self.F, self.rest_volumes, self.material_ids
         J = np.linalg.det(F)
         total = 0.0
@@ -398,7 +483,15 @@ class Simulation:
             if not np.any(sel):
                 continue
             Jk = J[sel]
-            if isinstance(m, NeoHookean):
+            if isinstance(m, Mixture):
+                c = self._solver.concentrations[sel]
+                Jp = self.plastic_J[sel]
+                psi = np.array([_mixed_energy(m, c[i], F[sel][i], Jp[i], self.dim)
+                                for i in range(int(np.sum(sel)))])
+            elif isinstance(m, PLASTIC):
+                psi = _core.energy_density(m.to_core(), np.ascontiguousarray(F[sel]),
+                                           np.ascontiguousarray(self.plastic_J[sel]))
+            elif isinstance(m, NeoHookean):
                 tr = np.einsum("nij,nij->n", F[sel], F[sel])
                 lj = np.log(Jk)
                 psi = 0.5 * m.mu * (tr - self.dim) - m.mu * lj + 0.5 * m.lam * lj ** 2
@@ -410,3 +503,16 @@ class Simulation:
 
     def gravitational_energy(self) -> float:
         return float(-np.sum(self.masses * (self.positions @ np.asarray(self.gravity))))
+
+
+def _mixed_energy(m: Mixture, c, F, Jp, dim) -> float:
+    p = _core.mix_params(m.to_core(range(m.num_phases)), [ph.to_core() for ph in m.phases], list(c))
+    F = np.ascontiguousarray(F[None])
+    if isinstance(m.phases[0], PLASTIC):
+        return float(_core.energy_density(p, F, np.array([Jp]))[0])
+    J = float(np.linalg.det(F[0]))
+    if isinstance(m.phases[0], NeoHookean):
+        lj = np.log(J)
+        return 0.5 * p.mu * (float(np.sum(F * F)) - dim) - p.mu * lj + 0.5 * p.lambda_ * lj ** 2
+    g = p.gamma
+    return p.bulk_modulus / g * ((J ** (1 - g) - 1) / (g - 1) + J - 1)
