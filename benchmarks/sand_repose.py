@@ -31,7 +31,7 @@ def heap(phi: float, start: float, *, dx: float = 0.01, half_width: float = 0.2,
     """Settles a heap of slope `start` (deg) of sand with friction angle `phi` (deg).
     Returns (flank angles (deg), final positions, simulation)."""
     W = 1.4
-    H = min(0.9, np.tan(np.radians(start)) * half_width + 0.1)
+    H = 0.9  # tall enough that the ceiling is far from every heap
     sim = mlsrk.Simulation(dim=2, spacing=dx, domain=((0, 0), (W, H)), walls="sticky",
                            threads=threads)
     sand = mlsrk.Sand(friction_angle=phi)

@@ -1,0 +1,214 @@
+"""Elastoplastic materials and mixtures (issue 4): return mappings (on/inside the yield
+surface, idempotent, elastic states untouched, energy not increased), SVD robustness,
+the plasticity pass only where needed, concentrations carried with their particles,
+mixing rules and F_r, a sand heap's angle against its friction angle, bad input named."""
+
+import os
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import mlsrk
+from mlsrk import _core
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+MATERIALS = {
+    "snow": mlsrk.Snow(),
+    "sand": mlsrk.Sand(friction_angle=30.0),
+    "sand_cohesion": mlsrk.Sand(friction_angle=35.0, cohesion=500.0),
+    "von_mises": mlsrk.VonMises(yield_stress=2e3),
+}
+
+
+def trial_states(dim, n=3000, amplitude=0.04, seed=0):
+    rng = np.random.default_rng(seed)
+    amp = amplitude * rng.uniform(0.1, 1.0, (n, 1, 1))
+    F = np.eye(dim) + amp * rng.standard_normal((n, dim, dim))
+    F[::2] *= 0.97  # half under pressure (sand is elastic only there)
+    F[::97, :, 0] *= 1e-12  # nearly degenerate
+    F[1::97, :, -1] *= -1.0  # inverted
+    return np.ascontiguousarray(F)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("name", sorted(MATERIALS))
+def test_return_mapping_properties(name, dim):
+    p = MATERIALS[name].to_core()
+    F = trial_states(dim)
+    Jp = np.ones(len(F))
+    scale = 1.0 if name == "snow" else p.mu
+    f0 = _core.yield_function(p, F)
+    e0 = _core.energy_density(p, F, Jp)
+    F1, J1 = _core.return_mapping(p, F, Jp)
+    assert np.all(np.isfinite(F1)) and np.all(np.isfinite(J1)) and np.all(J1 > 0)
+    f1 = _core.yield_function(p, F1)
+    e1 = _core.energy_density(p, F1, Jp)  # at the trial hardening
+    F2, J2 = _core.return_mapping(p, F1, J1)
+    inside = (f0 < -1e-9 * scale) & (np.linalg.det(F) > 1e-6)
+    ok_det = np.linalg.det(F) > 1e-6
+    print(f"{name} dim={dim}: {inside.sum()} inside, {(f0 > 0).sum()} outside, "
+          f"max f after {f1.max() / scale:.1e}, max energy change {np.max(e1 - e0)/scale:.1e}")
+    assert f1.max() <= 1e-9 * scale, "projected state outside the yield surface"
+    assert np.abs(F2 - F1).max() <= 1e-12 and np.abs(J2 - J1).max() <= 1e-12, "second projection moved"
+    assert np.array_equal(F1[inside], F[inside]) and np.array_equal(J1[inside], Jp[inside])
+    assert inside.sum() > 100 and (f0 > 0).sum() > 100
+    # Snow's clamp is not an energy projection when singular values leave the band on both
+    # sides at once (see cpp/tests/test_return_mapping.cpp): 2% allowed there.
+    rel = 0.02 if name == "snow" else 1e-12
+    assert np.all(e1[ok_det] <= e0[ok_det] * (1 + rel) + 1e-12), "elastic energy increased"
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_svd_robust_for_degenerate_and_inverted(dim):
+    rng = np.random.default_rng(3)
+    a, b = rng.standard_normal((2, 500, dim))
+    F = np.concatenate([
+        np.zeros((1, dim, dim)), -np.eye(dim)[None], np.diag([1.0] * (dim - 1) + [-1.0])[None],
+        np.einsum("ni,nj->nij", a, b),                       # rank 1
+        np.eye(dim) + 1e-10 * rng.standard_normal((500, dim, dim)),  # repeated σ
+        rng.standard_normal((500, dim, dim)),                # half inverted
+        1e-150 * rng.standard_normal((100, dim, dim)), 1e150 * rng.standard_normal((100, dim, dim)),
+    ])
+    U, s, V = _core.signed_svd(np.ascontiguousarray(F))
+    assert np.all(np.isfinite(U)) and np.all(np.isfinite(s)) and np.all(np.isfinite(V))
+    rec = np.einsum("nij,nj,nkj->nik", U, s, V)
+    scale = np.maximum(np.linalg.norm(F, axis=(1, 2)), 1e-300)
+    assert np.all(np.linalg.norm(rec - F, axis=(1, 2)) <= 1e-13 * scale)
+    assert np.allclose(np.linalg.det(U), 1.0) and np.allclose(np.linalg.det(V), 1.0)
+    Fn = F / scale[:, None, None]
+    det = np.linalg.det(Fn)
+    clear = np.abs(det) > 1e-8
+    assert np.all((s[clear, -1] < 0) == (det[clear] < 0))
+
+
+def test_sand_apex_takes_no_tension_and_volume_gain_is_given_back():
+    p = mlsrk.Sand().to_core()
+    for dim in (2, 3):
+        F = 1.03 * np.eye(dim)[None]
+        F1, J1 = _core.return_mapping(p, F, np.ones(1))
+        assert np.allclose(F1[0], np.eye(dim)) and np.isclose(J1[0], 1.03 ** dim)
+        F2, J2 = _core.return_mapping(p, F1 / 1.03, J1)
+        assert np.allclose(F2[0], np.eye(dim)) and np.isclose(J2[0], 1.0)
+
+
+def small_scene(material, *, reorder_interval=50, **kw):
+    sim = mlsrk.Simulation(dim=2, spacing=0.02, domain=((0, 0), (1, 0.5)), threads=1,
+                           reorder_interval=reorder_interval)
+    sim.add(mlsrk.Box((0.3, 0.0), (0.7, 0.2)), material, **kw)
+    return sim
+
+
+def test_plasticity_pass_only_with_plastic_materials():
+    sim = small_scene(mlsrk.NeoHookean(density=1000, youngs_modulus=1e5, poisson_ratio=0.3))
+    for _ in range(20):
+        sim.step()
+    assert sim.timings["plasticity"] == 0.0
+    sim = small_scene(mlsrk.Sand())
+    for _ in range(20):
+        sim.step()
+    assert sim.timings["plasticity"] > 0.0
+
+
+def test_plastic_state_and_concentrations_follow_their_particles():
+    """Reordering every step must carry J_p and c with ids."""
+    mix = mlsrk.Mixture(phases=[mlsrk.Sand(friction_angle=35), mlsrk.Sand(friction_angle=20,
+                                                                          density=1800)])
+    sim = small_scene(mix, reorder_interval=1,
+                      concentration=lambda x: np.c_[x[:, 0] > 0.5, x[:, 0] <= 0.5].astype(float))
+    c_by_id = np.empty(sim.num_particles)
+    c_by_id[sim.ids] = sim.concentrations[:, 0]
+    for _ in range(30):
+        sim.step()
+    assert np.array_equal(sim.concentrations[:, 0], c_by_id[sim.ids])
+    assert np.allclose(sim.concentrations.sum(axis=1), 1.0)
+    assert sim.plastic_J.min() >= 1.0
+
+
+def test_mixing_rules():
+    a = mlsrk.VonMises(density=1000, youngs_modulus=1e5, yield_stress=4e3, viscosity=1.0)
+    b = mlsrk.VonMises(density=2000, youngs_modulus=4e5, yield_stress=1e3, viscosity=100.0)
+    c = [0.25, 0.75]
+    for rule, f in [("linear", lambda x, y: 0.25 * x + 0.75 * y),
+                    ("geometric", lambda x, y: x ** 0.25 * y ** 0.75),
+                    ("harmonic", lambda x, y: 1 / (0.25 / x + 0.75 / y))]:
+        p = mlsrk.Mixture(phases=[a, b], rule=rule).params(c)
+        assert np.isclose(p.mu, f(a.mu, b.mu)) and np.isclose(p.viscosity, f(1.0, 100.0))
+        assert np.isclose(p.yield_stress, f(4e3, 1e3))
+        assert np.isclose(p.density, 0.25 * 1000 + 0.75 * 2000)  # always linear
+    # Threshold: phase 0's strength until 1 − c_0 passes 0.5, fully mixed from 0.6.
+    m = mlsrk.Mixture(phases=[a, b], yield_threshold=0.5, yield_width=0.1)
+    assert np.isclose(m.params([0.6, 0.4]).yield_stress, 4e3)
+    assert np.isclose(m.params([0.3, 0.7]).yield_stress, 0.3 * 4e3 + 0.7 * 1e3)
+    assert 0.3 * 4e3 + 0.7 * 1e3 < m.params([0.45, 0.55]).yield_stress < 4e3
+
+
+def test_rest_density_change_gives_F_r():
+    """Switching particles to a phase of half the rest density doubles their rest volume:
+    J_r = ρ⁰/ρ = 2, and a free, unloaded block grows to V = V0 J_e J_p J_r ≈ 2 V0."""
+    light = mlsrk.NeoHookean(density=500, youngs_modulus=1e5, poisson_ratio=0.3)
+    heavy = mlsrk.NeoHookean(density=1000, youngs_modulus=1e5, poisson_ratio=0.3)
+    sim = mlsrk.Simulation(dim=2, spacing=0.02, domain=None, gravity=(0, 0), threads=1)
+    sim.add(mlsrk.Box((0, 0), (0.2, 0.2)), mlsrk.Mixture(phases=[heavy, light]), concentration=[1, 0])
+    m0 = sim.masses.copy()
+    sim.set_concentrations([0.0, 1.0])
+    sim.step()
+    assert np.allclose(sim.mixing_J, 2.0)
+    assert np.allclose(sim.masses, m0)
+    J = np.linalg.det(sim.F)
+    assert np.allclose(sim.volumes, sim.rest_volumes * J * sim.plastic_J * sim.mixing_J)
+    for _ in range(300):
+        sim.step()
+    ratio = sim.volumes.sum() / sim.rest_volumes.sum()
+    print(f"volume ratio after 300 steps {ratio:.3f}")
+    assert abs(ratio - 2.0) < 0.1
+
+
+def test_bad_parameters_are_named():
+    for kw, name in [({"theta_c": 0.0}, "theta_c"), ({"theta_c": -0.1}, "theta_c"),
+                     ({"theta_s": 0.0}, "theta_s"), ({"hardening": -1}, "hardening"),
+                     ({"youngs_modulus": -1}, "youngs_modulus")]:
+        with pytest.raises(ValueError, match=name):
+            mlsrk.Snow(**kw)
+    for phi in (0.0, 90.0, -5.0, 120.0, float("nan")):
+        with pytest.raises(ValueError, match="friction_angle"):
+            mlsrk.Sand(friction_angle=phi)
+    with pytest.raises(ValueError, match="cohesion"):
+        mlsrk.Sand(cohesion=-1.0)
+    with pytest.raises(ValueError, match="yield_stress"):
+        mlsrk.VonMises(yield_stress=0.0)
+    with pytest.raises(ValueError, match="phases"):
+        mlsrk.Mixture(phases=[mlsrk.Sand(), mlsrk.Snow()])
+    with pytest.raises(ValueError, match="phases"):
+        mlsrk.Mixture(phases=[mlsrk.Sand()] * 5)
+    with pytest.raises(ValueError, match="rule"):
+        mlsrk.Mixture(phases=[mlsrk.Sand()], rule="max")
+    mix = mlsrk.Mixture(phases=[mlsrk.Sand(), mlsrk.Sand(friction_angle=20)])
+    sim = mlsrk.Simulation(dim=2, spacing=0.05, domain=((0, 0), (1, 1)))
+    with pytest.raises(ValueError, match="sum to 1"):
+        sim.add(mlsrk.Box((0, 0), (0.3, 0.3)), mix, concentration=[0.5, 0.6])
+    with pytest.raises(ValueError, match="2 entries"):
+        sim.add(mlsrk.Box((0, 0), (0.3, 0.3)), mix, concentration=[1.0])
+    with pytest.raises(ValueError, match="concentration is only for Mixture"):
+        sim.add(mlsrk.Box((0, 0), (0.3, 0.3)), mlsrk.Sand(), concentration=[1.0])
+    sim.add(mlsrk.Box((0, 0), (0.3, 0.3)), mix, concentration=[0.5, 0.5])
+    with pytest.raises(ValueError, match="sum to 1"):
+        sim.set_concentrations(lambda x: np.full((len(x), 2), 0.7))
+
+
+def test_sand_heap_repose_angle():
+    """Quick version of benchmarks/sand_repose.py at φ = 30°: a heap started at 20° holds
+    (flanks within 2° of 20°), a heap started at 40° slumps to a flank angle between
+    φ − 12° and φ (measured 23-24°: the dynamic slump overshoots the static limit; see the
+    benchmark's docstring)."""
+    sys.path.insert(0, os.path.join(HERE, "..", "benchmarks"))
+    from sand_repose import heap
+    t0 = time.perf_counter()
+    hold, _ = heap(30.0, 20.0, until=0.5)
+    slump, sim = heap(30.0, 40.0, until=1.0)
+    print(f"hold {np.round(hold, 1)}, slump {np.round(slump, 1)}, {sim.num_particles} particles, "
+          f"{time.perf_counter() - t0:.1f} s")
+    assert all(abs(a - 20.0) < 2.0 for a in hold)
+    assert all(18.0 <= a <= 30.0 for a in slump)
