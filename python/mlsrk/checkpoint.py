@@ -29,7 +29,8 @@ FORMAT_VERSION = 1
 
 #: Per-particle solver arrays saved and restored (names of the core's views).
 STATE_FIELDS = ("positions", "velocities", "volumes", "rest_volumes", "masses", "F", "stress",
-                "velocity_gradient", "material", "kinematic", "ids")
+                "velocity_gradient", "material", "kinematic", "ids", "plastic_J", "mixing_J",
+                "concentrations")
 
 
 def save_checkpoint(sim, path, meta: dict | None = None) -> str:
