@@ -2,7 +2,9 @@
 
 #include "mlsrk/return_mapping.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <utility>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -117,7 +119,10 @@ double Solver<Dim>::stable_dt() const {
 
 template <int Dim>
 double Solver<Dim>::step(double dt) {
-  if (!(dt > 0.0)) dt = stable_dt();
+  if (!(dt > 0.0)) {
+    dt = stable_dt();
+    check_dt(dt);
+  }
   neighbor_pass();
   volume_pass();
   correction_pass();
@@ -141,6 +146,7 @@ Index Solver<Dim>::advance(double until) {
   // A step within 1e-9 of `until` (relative) would be a round-off sliver: fold it in.
   while (time_ < until * (1.0 - 1e-12) - 1e-15) {
     double dt = stable_dt();
+    check_dt(dt);
     if (time_ + dt * (1.0 + 1e-9) >= until) dt = until - time_;
     step(dt);
     ++taken;
@@ -484,6 +490,30 @@ void Solver<Dim>::advection_pass(double dt) {
     p_.x[i] = x;
     p_.u[i] = alpha * p_.u[i] + (1.0 - alpha) * uh;
   }
+}
+
+template <int Dim>
+void Solver<Dim>::check_dt(double dt) const {
+  // A runaway that stays finite shows as a collapsing time step: stop, naming the
+  // fastest particles, when Δt falls 10^4 below its value for the fluid at rest.
+  double c_max = 0.0;
+  for (const auto& m : materials_) c_max = std::max(c_max, m.sound_speed());
+  const double dt_rest = c_max > 0.0 ? std::min(params_.dt_max, params_.cfl * params_.spacing / c_max)
+                                     : params_.dt_max;
+  if (dt >= 1e-4 * dt_rest) return;
+  std::vector<std::pair<double, Index>> speed;
+  for (Index i = 0; i < p_.size(); ++i) speed.emplace_back(p_.u[i].norm(), i);
+  const size_t shown = std::min<size_t>(5, speed.size());
+  std::partial_sort(speed.begin(), speed.begin() + shown, speed.end(),
+                    [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::ostringstream msg;
+  msg << "simulation ran away at step " << steps_ << " (t = " << time_ << " s): the stable time step fell to "
+      << dt << " s (" << dt / dt_rest << " of its value at rest); fastest particles, ids";
+  for (size_t k = 0; k < shown; ++k)
+    msg << ' ' << p_.id[speed[k].second] << " (" << speed[k].first << " m/s, material "
+        << p_.material[speed[k].second] << ")";
+  msg << ". Try a larger regularization, some viscosity, or a smaller cfl.";
+  throw DivergenceError(msg.str());
 }
 
 template <int Dim>

@@ -120,6 +120,7 @@ class Solver {
   // 7. position update and velocity blending
   void advection_pass(double dt);
   void check_pass();
+  void check_dt(double dt) const;  // throws DivergenceError when Δt collapses
 
   // Applies every contact condition to velocity v of a particle at x.
   Vec<Dim> constrain(const Vec<Dim>& x, Vec<Dim> v) const;

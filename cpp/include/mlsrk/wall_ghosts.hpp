@@ -8,6 +8,7 @@
 // takes part in every neighborhood: particles near walls see full neighborhoods and the
 // wall pushes back with the fluid's own pressure. Corners of the domain box get the
 // composite images. Images are rebuilt every step from the particles they mirror.
+// Images that would fall outside their obstacle (thin or small obstacles) are dropped.
 #include <vector>
 
 #include "mlsrk/collider.hpp"
@@ -85,7 +86,13 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       Vec<Dim> nrm;
       const double phi = c.distance(xi, nrm);
       if (phi >= range || phi < 0.0) continue;
-      Image im{domain.wrap(xi - 2.0 * phi * nrm),
+      // Across a thin or small obstacle (a peg narrower than 2·range) the mirror point can
+      // land beyond it, among the particles on the other side: keep only images that lie
+      // inside the obstacle.
+      Vec<Dim> n_ghost;
+      const Vec<Dim> xg = xi - 2.0 * phi * nrm;
+      if (!(c.distance(xg, n_ghost) < 0.0)) continue;
+      Image im{domain.wrap(xg),
                Mat<Dim>(Mat<Dim>::Identity() - 2.0 * nrm * nrm.transpose()), c.velocity,
                c.contact == Contact::Sticky, phi < support};
       emit(im);
