@@ -1,0 +1,175 @@
+"""SPlisHSPlasH (pip install pysplishsplash) in its 2D mode, WCSPH (Becker & Teschner 2007)
+or DFSPH (Bender & Koschier 2015), on a generated scene matching the case.
+
+Scene: particle radius r = Δx/2, the column sampled as N × 2N particles with centres Δx/2
+from the walls, the tank a static inverted UnitBox wall with the Bender et al. (2019)
+volume-map boundary (SPlisHSPlasH's default). WCSPH uses the same Tait EOS as mlsrk
+(stiffness K/γ, exponent 7, c = 10 v_ff) with the step capped at cfl·Δx/c; DFSPH is
+incompressible (divergence-free + density solver, max density error 0.1 %), its step
+from SPlisHSPlasH's own CFL. Both keep SPlisHSPlasH's standard (XSPH-type) viscosity
+0.01 of its 2D dam break scene. Run through its Python API with a time-step callback: the
+clock runs from the end of the first step to the end of the last (scaled by
+steps/(steps−1)), so the boundary volume map and scene loading are outside it, and the
+time spent in the callback is subtracted.
+
+    python benchmarks/peers/splishsplash.py --case dam_break_2d --resolution 20 --method wcsph
+"""
+
+from __future__ import annotations
+
+import glob
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import numpy as np  # noqa: E402
+
+from _case import CASES, G, emit, missing, parse_args, set_thread_env  # noqa: E402
+
+METHODS = {"wcsph": 0, "dfsph": 4}
+
+
+def system_gl_dispatch() -> str | None:
+    """The system libGLdispatch that must be preloaded (the wheel's copy segfaults here)."""
+    for pattern in ("/usr/lib/x86_64-linux-gnu/libGLdispatch.so.0", "/usr/lib/*/libGLdispatch.so.0",
+                    "/usr/lib64/libGLdispatch.so.0"):
+        hits = glob.glob(pattern)
+        if hits:
+            return hits[0]
+    return None
+
+
+def scene(case, N: int, method: str, cfl: float, viscosity: float, models: str,
+          t_stop: float) -> dict:
+    a, L, H = case.a, case.length, case.height
+    dx = a / N
+    r = 0.5 * dx
+    c = case.sound_speed()
+    conf = {"pause": False, "stopAt": t_stop, "sim2D": True, "particleRadius": r,
+            "simulationMethod": METHODS[method], "gravitation": [0, -G, 0],
+            "boundaryHandlingMethod": 2, "enablePartioExport": False, "enableVTKExport": False,
+            "enableStateExport": False, "enableZSort": False}
+    if method == "wcsph":
+        conf.update({"cflMethod": 1, "cflFactor": 1.0, "cflMaxTimeStepSize": cfl * dx / c,
+                     "WCSPH": {"stiffness": case.bulk_modulus() / case.gamma, "exponent": case.gamma}})
+    else:
+        conf.update({"cflMethod": 1, "cflFactor": 1.0, "cflMaxTimeStepSize": 0.005,
+                     "DFSPH": {"minIterations": 2, "maxIterations": 100, "maxError": 0.1,
+                               "maxIterationsV": 100, "maxErrorV": 0.1, "enableDivergenceSolver": True}})
+    cells = [int(np.ceil(L / dx)), int(np.ceil(H / dx)), 1]
+    return {
+        "Configuration": conf,
+        "Materials": [{"id": "Fluid", "density0": case.rho0, "viscosityMethod": 1, "viscosity": viscosity,
+                       "vorticityMethod": 0}],
+        "RigidBodies": [{"geometryFile": os.path.join(models, "UnitBox.obj"),
+                         "translation": [L / 2, H / 2, 0], "scale": [L, H, 1], "isDynamic": False,
+                         "isWall": True, "mapInvert": True, "mapThickness": 0.0, "mapResolution": cells}],
+        # SPlisHSPlasH samples a block at start + 2r(i + 1): this start/end gives centres
+        # (i + ½)Δx, i = 0..N−1 (and 0..2N−1).
+        "FluidBlocks": [{"denseMode": 0, "start": [-r, -r, -0.5], "end": [a + r, 2 * a + r, 0.5],
+                         "translation": [0, 0, 0], "scale": [1, 1, 1]}],
+    }
+
+
+def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity: float = 0.01) -> dict:
+    import pysplishsplash as sph
+    case = CASES["dam_break_2d"]
+    dx = case.a / N
+    ts_ = case.t_scale()
+    T_out = case.T_out()
+    t_out = T_out * ts_
+    models = os.path.join(os.path.dirname(sys.executable), "data", "models")
+    if not os.path.exists(os.path.join(models, "UnitBox.obj")):
+        missing(f"SPlisHSPlasH's bundled models are not at {models}")
+    work = tempfile.mkdtemp(prefix=f"splash_{method}_{N}_")
+    spath = os.path.abspath(os.path.join(work, "scene.json"))
+    with open(spath, "w") as f:
+        json.dump(scene(case, N, method, cfl, viscosity, models, t_out[-1] + 1e-6), f, indent=1)
+
+    base = sph.Exec.SimulatorBase()
+    base.init(useGui=False, outputDir=os.path.join(work, "out"), sceneFile=spath)
+    t_setup = time.perf_counter()
+    base.initSimulation()
+    sim = sph.Simulation.getCurrent()
+    tm = sph.TimeManager.getCurrent()
+    # the default first step (1 ms) is far above the acoustic limit at these resolutions
+    tm.setTimeStepSize(min(tm.getTimeStepSize(), sim.getValueFloat(sim.CFL_MAX_TIMESTEPSIZE)))
+    state = {"k": 0, "steps": 0, "cb": 0.0, "first": None, "T": [0.0], "Z": [], "dts": []}
+    fluid = sim.getFluidModel(0)
+    n = fluid.numActiveParticles()
+    X = np.asarray(fluid.getFieldBuffer("position"))
+    state["Z"].append(case.front(X[:n], dx))
+    state["k"] = 1
+
+    def on_step():
+        t0 = time.perf_counter()
+        if state["first"] is None:
+            state["first"] = t0
+        state["steps"] += 1
+        t = tm.getTime()
+        state["dts"].append(tm.getTimeStepSize())
+        if state["k"] < len(t_out) and t >= t_out[state["k"]] - 1e-9:
+            x = np.asarray(fluid.getFieldBuffer("position"))[:n]
+            state["T"].append(t / ts_)
+            state["Z"].append(case.front(x, dx) if np.all(np.isfinite(x)) else float("nan"))
+            while state["k"] < len(t_out) and t >= t_out[state["k"]] - 1e-9:
+                state["k"] += 1
+        state["last"] = time.perf_counter()
+        state["cb"] += state["last"] - t0
+
+    base.setTimeStepCB(on_step)
+    t_run = time.perf_counter()
+    base.runSimulation()
+    steps = state["steps"]
+    # callbacks after the first one: their cost is inside [first, last]
+    wall = (state["last"] - state["first"] - state["cb"]) * steps / max(steps - 1, 1)
+    setup = state["first"] - t_setup - wall / steps  # initSimulation + volume map
+    base.cleanup()
+    rec = {"case": case.name, "code": f"splishsplash_{method}", "method": method.upper(), "dim": 2,
+           "resolution": N, "particles": n, "steps": steps, "threads": threads, "wall_seconds": wall,
+           "wall_scope": "time steps only (first-callback to last-callback clock x steps/(steps-1), "
+                         "minus callback time); excludes scene loading and the boundary volume map",
+           "setup_seconds": setup, "dt": float(np.mean(state["dts"])), "dt_min": float(np.min(state["dts"])),
+           "dt_max": float(np.max(state["dts"])), "cfl": cfl if method == "wcsph" else "SPlisHSPlasH CFL 1.0",
+           "viscosity": viscosity, "precision": "f32 (wheel's Real)",
+           "eos": ("Tait p = K/gamma((rho/rho0)^7 - 1)" if method == "wcsph" else "incompressible (DFSPH)"),
+           "version": sph_version(), "scene": spath}
+    rec.update(case.error(state["T"], state["Z"]))
+    return rec
+
+
+def sph_version() -> str:
+    try:
+        from importlib.metadata import version
+        return version("pysplishsplash")
+    except Exception:
+        return "unknown"
+
+
+def main(argv=None):
+    args = parse_args(__doc__, argv)
+    set_thread_env(args.threads)
+    method = (args.method or "wcsph").lower()
+    if method not in METHODS:
+        sys.exit(f"--method must be one of {sorted(METHODS)}")
+    if args.case != "dam_break_2d":
+        missing(f"splishsplash driver has no case {args.case}")
+    gl = system_gl_dispatch()
+    if gl and gl not in os.environ.get("LD_PRELOAD", ""):
+        # the preload has to be in place when the process starts: re-exec with it
+        env = dict(os.environ, LD_PRELOAD=gl)
+        sys.exit(subprocess.call([sys.executable] + sys.argv, env=env))
+    try:
+        import pysplishsplash  # noqa: F401
+    except ImportError as e:
+        missing(f"pysplishsplash is not installed ({e}); pip install pysplishsplash")
+    emit(dam_break_2d(args.resolution, args.threads, method, **args.options))
+
+
+if __name__ == "__main__":
+    main()
