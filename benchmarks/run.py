@@ -22,6 +22,7 @@ import argparse
 import itertools
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -78,9 +79,15 @@ def run_one(case, code, res, threads, options, timeout) -> dict | None:
             "command": " ".join(cmd[1:]), "loadavg_start": list(os.getloadavg()),
             "started": time.strftime("%Y-%m-%dT%H:%M:%S")}
     t0 = time.perf_counter()
+    # own session, so a timeout ends the driver and anything it started
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
     try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        out, err = proc.communicate(timeout=timeout)
+        p = subprocess.CompletedProcess(cmd, proc.returncode, out, err)
     except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
         base.update(status="timeout", process_seconds=time.perf_counter() - t0)
         print(f"  {code} N={res}: timed out after {timeout} s", flush=True)
         return base
@@ -170,6 +177,8 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--mlsrk-options", default=None,
                     help='sweep of Simulation options, e.g. "kernel_scale=1.0,1.5;cfl=0.4,0.8"')
+    ap.add_argument("--peer-option", action="append", default=[], metavar="CODE:KEY=VALUE",
+                    help="option passed to one code's driver (e.g. splishsplash_wcsph:cfl=0.2), repeatable")
     ap.add_argument("--timeout", type=float, default=240.0, help="seconds per run")
     ap.add_argument("--fresh", action="store_true", help="drop the records already in the JSON")
     ap.add_argument("--plot-only", action="store_true")
@@ -195,6 +204,13 @@ def main(argv=None):
                 continue
             resolutions = [int(x) for x in args.resolutions.split(",")] if args.resolutions else default_res
             grids = option_grid(args.mlsrk_options) if code == "mlsrk" else [{}]
+            fixed = {}
+            for po in args.peer_option:
+                c, kv = po.split(":", 1)
+                if c == code:
+                    k, v = kv.split("=", 1)
+                    fixed[k] = json.loads(v)
+            grids = [dict(g, **fixed) for g in grids]
             print(f"{code}:", flush=True)
             skipped = False
             for opts in grids:

@@ -20,7 +20,6 @@ from __future__ import annotations
 import glob
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -45,7 +44,7 @@ def system_gl_dispatch() -> str | None:
 
 
 def scene(case, N: int, method: str, cfl: float, viscosity: float, models: str,
-          t_stop: float) -> dict:
+          t_stop: float, map_cell: float = 2.0) -> dict:
     a, L, H = case.a, case.length, case.height
     dx = a / N
     r = 0.5 * dx
@@ -61,7 +60,8 @@ def scene(case, N: int, method: str, cfl: float, viscosity: float, models: str,
         conf.update({"cflMethod": 1, "cflFactor": 1.0, "cflMaxTimeStepSize": 0.005,
                      "DFSPH": {"minIterations": 2, "maxIterations": 100, "maxError": 0.1,
                                "maxIterationsV": 100, "maxErrorV": 0.1, "enableDivergenceSolver": True}})
-    cells = [int(np.ceil(L / dx)), int(np.ceil(H / dx)), 1]
+    # volume-map cells of one kernel support (4r = 2Δx), as in SPlisHSPlasH's own scenes
+    cells = [int(np.ceil(L / (map_cell * dx))), int(np.ceil(H / (map_cell * dx))), 1]
     return {
         "Configuration": conf,
         "Materials": [{"id": "Fluid", "density0": case.rho0, "viscosityMethod": 1, "viscosity": viscosity,
@@ -76,7 +76,8 @@ def scene(case, N: int, method: str, cfl: float, viscosity: float, models: str,
     }
 
 
-def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity: float = 0.01) -> dict:
+def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity: float = 0.01,
+                 map_cell: float = 2.0) -> dict:
     import pysplishsplash as sph
     case = CASES["dam_break_2d"]
     dx = case.a / N
@@ -89,7 +90,7 @@ def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity:
     work = tempfile.mkdtemp(prefix=f"splash_{method}_{N}_")
     spath = os.path.abspath(os.path.join(work, "scene.json"))
     with open(spath, "w") as f:
-        json.dump(scene(case, N, method, cfl, viscosity, models, t_out[-1] + 1e-6), f, indent=1)
+        json.dump(scene(case, N, method, cfl, viscosity, models, t_out[-1] + 1e-6, map_cell), f, indent=1)
 
     base = sph.Exec.SimulatorBase()
     base.init(useGui=False, outputDir=os.path.join(work, "out"), sceneFile=spath)
@@ -136,7 +137,7 @@ def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity:
                          "minus callback time); excludes scene loading and the boundary volume map",
            "setup_seconds": setup, "dt": float(np.mean(state["dts"])), "dt_min": float(np.min(state["dts"])),
            "dt_max": float(np.max(state["dts"])), "cfl": cfl if method == "wcsph" else "SPlisHSPlasH CFL 1.0",
-           "viscosity": viscosity, "precision": "f32 (wheel's Real)",
+           "viscosity": viscosity, "map_cell_dx": map_cell, "precision": "f32 (wheel's Real)",
            "eos": ("Tait p = K/gamma((rho/rho0)^7 - 1)" if method == "wcsph" else "incompressible (DFSPH)"),
            "version": sph_version(), "scene": spath}
     rec.update(case.error(state["T"], state["Z"]))
@@ -163,7 +164,7 @@ def main(argv=None):
     if gl and gl not in os.environ.get("LD_PRELOAD", ""):
         # the preload has to be in place when the process starts: re-exec with it
         env = dict(os.environ, LD_PRELOAD=gl)
-        sys.exit(subprocess.call([sys.executable] + sys.argv, env=env))
+        os.execve(sys.executable, [sys.executable] + sys.argv, env)
     try:
         import pysplishsplash  # noqa: F401
     except ImportError as e:
