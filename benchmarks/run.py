@@ -155,17 +155,25 @@ def plot(case: str, records: list, path: str, rev: str) -> None:
 
 
 def table(records: list) -> str:
-    rows = [f"| code | N | particles | steps | dt (s) | wall s | error | load avg | status |",
-            "|---|---|---|---|---|---|---|---|---|"]
-    for r in sorted(records, key=lambda r: (series_label(r), r["resolution"])):
-        la = r.get("loadavg_start", [float("nan")])[0]
-        if r.get("status") in ("ok", "diverged"):
-            rows.append(f"| {series_label(r)} | {r['resolution']} | {r['particles']} | {r['steps']} | "
-                        f"{r.get('dt', float('nan')):.2e} | {r['wall_seconds']:.2f} | {r['error']:.3f} | "
-                        f"{la:.1f} | {r['status']} |")
-        else:
-            rows.append(f"| {series_label(r)} | {r['resolution']} | | | | | | {la:.1f} | {r.get('status')} |")
-    return "\n".join(rows)
+    """One markdown table per code/method (series), rows by resolution."""
+    series = {}
+    for r in records:
+        series.setdefault(series_label(r), []).append(r)
+    out = []
+    for lab in sorted(series):
+        rs = sorted(series[lab], key=lambda r: r["resolution"])
+        out += [f"**{lab}** ({rs[0].get('method', '')}, {rs[0].get('version', '')})", "",
+                "| N | particles | steps | mean dt (s) | wall s | error | load avg | status |",
+                "|---|---|---|---|---|---|---|---|"]
+        for r in rs:
+            la = r.get("loadavg_start", [float("nan")])[0]
+            if r.get("status") in ("ok", "diverged"):
+                out.append(f"| {r['resolution']} | {r['particles']} | {r['steps']} | {r.get('dt', float('nan')):.2e} | "
+                           f"{r['wall_seconds']:.2f} | {r['error']:.3f} | {la:.1f} | {r['status']} |")
+            else:
+                out.append(f"| {r['resolution']} | | | | | | {la:.1f} | {r.get('status')} |")
+        out.append("")
+    return "\n".join(out)
 
 
 def main(argv=None):
@@ -180,13 +188,14 @@ def main(argv=None):
     ap.add_argument("--peer-option", action="append", default=[], metavar="CODE:KEY=VALUE",
                     help="option passed to one code's driver (e.g. splishsplash_wcsph:cfl=0.2), repeatable")
     ap.add_argument("--timeout", type=float, default=240.0, help="seconds per run")
+    ap.add_argument("--out", default=OUT, help="folder for the JSON and the plot (default benchmarks/out)")
     ap.add_argument("--fresh", action="store_true", help="drop the records already in the JSON")
     ap.add_argument("--plot-only", action="store_true")
     args = ap.parse_args(argv)
 
-    os.makedirs(OUT, exist_ok=True)
-    jpath = os.path.join(OUT, f"{args.case}_peers.json")
-    ppath = os.path.join(OUT, f"{args.case}_peers.png")
+    os.makedirs(args.out, exist_ok=True)
+    jpath = os.path.join(args.out, f"{args.case}_peers.json")
+    ppath = os.path.join(args.out, f"{args.case}_peers.png")
     old = []
     if os.path.exists(jpath) and not args.fresh:
         with open(jpath) as f:
