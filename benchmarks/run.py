@@ -108,6 +108,10 @@ def run_one(case, code, res, threads, options, timeout) -> dict | None:
     base["options"] = options
     import math
     base["status"] = "ok" if math.isfinite(rec.get("error", float("nan"))) else "diverged"
+    if case.startswith("dam_break") and base["status"] == "ok" and max(rec["Z"]) > 0.98 * 5.0:
+        # the 'front' reached the far wall (5a) by T = 3, where every sane run is near 4a:
+        # particles were thrown out of the flow, so max x no longer measures a front
+        base["status"] = "particles_escaped"
     return base
 
 
@@ -167,7 +171,7 @@ def table(records: list) -> str:
                 "|---|---|---|---|---|---|---|---|"]
         for r in rs:
             la = r.get("loadavg_start", [float("nan")])[0]
-            if r.get("status") in ("ok", "diverged"):
+            if r.get("status") in ("ok", "diverged", "particles_escaped"):
                 out.append(f"| {r['resolution']} | {r['particles']} | {r['steps']} | {r.get('dt', float('nan')):.2e} | "
                            f"{r['wall_seconds']:.2f} | {r['error']:.3f} | {la:.1f} | {r['status']} |")
             else:
@@ -230,7 +234,7 @@ def main(argv=None):
                         break
                     r["commit"] = rev
                     new.append(r)
-                    if r.get("status") in ("ok", "diverged"):
+                    if r.get("status") in ("ok", "diverged", "particles_escaped"):
                         print(f"  {series_label(r)} N={res}: {r['particles']} particles, {r['steps']} steps, "
                               f"wall {r['wall_seconds']:.2f} s, error {r['error']:.4f} [{r['status']}], "
                               f"load {r['loadavg_start'][0]:.1f}", flush=True)

@@ -6,8 +6,13 @@ from the walls, the tank a static inverted UnitBox wall with the Bender et al. (
 volume-map boundary (SPlisHSPlasH's default). WCSPH uses the same Tait EOS as mlsrk
 (stiffness K/γ, exponent 7, c = 10 v_ff) with the step capped at cfl·Δx/c; DFSPH is
 incompressible (divergence-free + density solver, max density error 0.1 %), its step
-from SPlisHSPlasH's own CFL. Both keep SPlisHSPlasH's standard (XSPH-type) viscosity
-0.01 of its 2D dam break scene. Run through its Python API with a time-step callback: the
+from SPlisHSPlasH's own CFL. Both use SPlisHSPlasH's standard viscosity at ν = 1e-4 m²/s
+(Re = √(ga)·a/ν ≈ 1000; its 2D scene's 0.01 would make Re ≈ 10 at a = 0.1 m).
+
+Scale: by default the scene is the Froude-similar problem 10× larger (a = 1 m, c and
+times × √10, ν × 10^1.5), which leaves Z(T) of an inviscid flow unchanged. At a = 0.1 m
+SPlisHSPlasH 2.19 misbehaved here: DFSPH particles left the tank at N ≥ 20, and the WCSPH
+front stayed at the wall until T ≈ 0.5 (`--option scale=1` reproduces both). Run through its Python API with a time-step callback: the
 clock runs from the end of the first step to the end of the last (scaled by
 steps/(steps−1)), so the boundary volume map and scene loading are outside it, and the
 time spent in the callback is subtracted.
@@ -76,10 +81,16 @@ def scene(case, N: int, method: str, cfl: float, viscosity: float, models: str,
     }
 
 
-def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity: float = 0.01,
-                 map_cell: float = 2.0) -> dict:
+def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity: float = 1e-4,
+                 map_cell: float = 2.0, scale: float = 10.0) -> dict:
+    """viscosity: SPlisHSPlasH's standard viscosity, a kinematic ν (m²/s) at the case's
+    size; scale: run the Froude-similar problem with every length × scale (times and
+    speeds × √scale, ν × scale^1.5), so Z(T) is unchanged."""
     import pysplishsplash as sph
-    case = CASES["dam_break_2d"]
+    base_case = CASES["dam_break_2d"]
+    case = type("Scaled", (base_case,), {"a": base_case.a * scale, "length": base_case.length * scale,
+                                         "height": base_case.height * scale})
+    viscosity_run = viscosity * scale ** 1.5
     dx = case.a / N
     ts_ = case.t_scale()
     T_out = case.T_out()
@@ -90,7 +101,7 @@ def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity:
     work = tempfile.mkdtemp(prefix=f"splash_{method}_{N}_")
     spath = os.path.abspath(os.path.join(work, "scene.json"))
     with open(spath, "w") as f:
-        json.dump(scene(case, N, method, cfl, viscosity, models, t_out[-1] + 1e-6, map_cell), f, indent=1)
+        json.dump(scene(case, N, method, cfl, viscosity_run, models, t_out[-1] + 1e-6, map_cell), f, indent=1)
 
     base = sph.Exec.SimulatorBase()
     base.init(useGui=False, outputDir=os.path.join(work, "out"), sceneFile=spath)
@@ -137,7 +148,7 @@ def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity:
                          "minus callback time); excludes scene loading and the boundary volume map",
            "setup_seconds": setup, "dt": float(np.mean(state["dts"])), "dt_min": float(np.min(state["dts"])),
            "dt_max": float(np.max(state["dts"])), "cfl": cfl if method == "wcsph" else "SPlisHSPlasH CFL 1.0",
-           "viscosity": viscosity, "map_cell_dx": map_cell, "precision": "f32 (wheel's Real)",
+           "viscosity": viscosity, "scale": scale, "map_cell_dx": map_cell, "precision": "f32 (wheel's Real)",
            "eos": ("Tait p = K/gamma((rho/rho0)^7 - 1)" if method == "wcsph" else "incompressible (DFSPH)"),
            "version": sph_version(), "scene": spath}
     rec.update(case.error(state["T"], state["Z"]))
