@@ -167,14 +167,15 @@ def table(records: list) -> str:
     for lab in sorted(series):
         rs = sorted(series[lab], key=lambda r: r["resolution"])
         out += [f"**{lab}** ({rs[0].get('method', '')}, {rs[0].get('version', '')})", "",
-                "| N | particles | steps | mean dt (s) | wall s | µs/particle-step | error | Z(T=3) | load avg | status |",
+                "| N | particles | steps | mean dt (s, a = 0.1 m) | wall s | µs/particle-step | error | Z(T=3) | load avg | status |",
                 "|---|---|---|---|---|---|---|---|---|---|"]
         for r in rs:
             la = r.get("loadavg_start", [float("nan")])[0]
             if r.get("status") in ("ok", "diverged", "particles_escaped"):
                 us = 1e6 * r["wall_seconds"] / (r["particles"] * r["steps"])
                 zend = f"{r['Z'][-1]:.2f}" if "Z" in r else ""
-                out.append(f"| {r['resolution']} | {r['particles']} | {r['steps']} | {r.get('dt', float('nan')):.2e} | "
+                dt = r.get("dt", float("nan")) / r.get("scale", 1.0) ** 0.5  # in the case's units
+                out.append(f"| {r['resolution']} | {r['particles']} | {r['steps']} | {dt:.2e} | "
                            f"{r['wall_seconds']:.2f} | {us:.2f} | {r['error']:.3f} | {zend} | {la:.1f} | {r['status']} |")
             else:
                 out.append(f"| {r['resolution']} | | | | | | | | {la:.1f} | {r.get('status')} |")

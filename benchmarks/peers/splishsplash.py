@@ -146,7 +146,8 @@ def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity:
            "resolution": N, "particles": n, "steps": steps, "threads": threads, "wall_seconds": wall,
            "wall_scope": "time steps only (first-callback to last-callback clock x steps/(steps-1), "
                          "minus callback time); excludes scene loading and the boundary volume map",
-           "setup_seconds": setup, "dt": float(np.mean(state["dts"])), "dt_min": float(np.min(state["dts"])),
+           "setup_seconds": setup, "dt_units": "of the scaled run (x 1/sqrt(scale) for a = 0.1 m)",
+           "dt": float(np.mean(state["dts"])), "dt_min": float(np.min(state["dts"])),
            "dt_max": float(np.max(state["dts"])), "cfl": cfl if method == "wcsph" else "SPlisHSPlasH CFL 1.0",
            "viscosity": viscosity, "scale": scale, "map_cell_dx": map_cell, "precision": "f32 (wheel's Real)",
            "eos": ("Tait p = K/gamma((rho/rho0)^7 - 1)" if method == "wcsph" else "incompressible (DFSPH)"),
