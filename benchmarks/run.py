@@ -167,7 +167,8 @@ def table(records: list) -> str:
     for lab in sorted(series):
         rs = sorted(series[lab], key=lambda r: r["resolution"])
         out += [f"**{lab}** ({rs[0].get('method', '')}, {rs[0].get('version', '')})", "",
-                "| N | particles | steps | mean dt (s, a = 0.1 m) | wall s | µs/particle-step | error | Z(T=3) | load avg | status |",
+                "| N | particles | steps | mean dt (s) | wall s | µs/particle-step | error | Z(T=3) | load avg | status |" if rs[0]["case"].startswith("dam_break") else
+                "| N | particles | steps | mean dt (s) | wall s | µs/particle-step | error | | load avg | status |",
                 "|---|---|---|---|---|---|---|---|---|---|"]
         for r in rs:
             la = r.get("loadavg_start", [float("nan")])[0]
