@@ -461,11 +461,52 @@ void Solver<Dim>::plasticity_pass(double dt) {
 }
 
 template <int Dim>
+void Solver<Dim>::shifting_velocities(double dt) {
+  if (!(params_.shifting > 0.0)) return;  // advection_pass reads shift_ only when on
+  const Index n = p_.size();
+  shift_.assign(static_cast<size_t>(n), Vec<Dim>::Zero());
+  double u_max = 0.0;
+#pragma omp parallel for reduction(max : u_max) schedule(static)
+  for (Index i = 0; i < n; ++i) u_max = std::max(u_max, p_.u[i].norm());
+  const double a = correction_params_.a, inv_a = 1.0 / a;
+  // u_s = −D ∇C / Δt with ∇C_i = Σ_j V_j ∇_{x_i} W(x_i − x_j), W = Φ(·/a)/a^d, and the
+  // per-step diffusion D = β a U Δt: a∇C is dimensionless (~ the relative nonuniformity),
+  // so |u_s| ~ β U × nonuniformity. D is an explicit diffusion step and is capped at
+  // 0.4 a² for stability (Taylor–Green, a = Δx: D = 0.58 a² ran, 1.16 a² diverged).
+  const double D = std::min(params_.shifting * a * u_max * dt, 0.4 * a * a);
+  const double scale = dt > 0.0 ? D / dt / pow_d<Dim>(a) * inv_a : 0.0;
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    if (p_.kinematic[i] || materials_[p_.material[i]].kind != MaterialKind::Fluid) continue;
+    double sum = 0.0;
+    Vec<Dim> first = Vec<Dim>::Zero(), grad_c = Vec<Dim>::Zero();
+    for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+      const Index j = neighbors_.indices[s];
+      const Vec<Dim> r = domain_.displacement(p_.x[i], wx_[j]) * inv_a;  // (x_j − x_i)/a
+      Vec<Dim> g;
+      const double phi = kernel_value_gradient<Dim>(r, g);
+      sum += wV_[j] * phi;
+      first += wV_[j] * phi * r;
+      grad_c -= wV_[j] * g;  // ∇_{x_i} Φ((x_j − x_i)/a) = −∇_rΦ / a
+    }
+    if (!(sum > 0.0)) continue;
+    // Not at free surfaces, where ∇C points into the liquid and shifting would push
+    // particles out: the one-sidedness test of the volume correction (|Σ W r|/Σ W is ~0
+    // inside, ~0.47 a at a flat boundary), with a stricter ramp, full below 0.05 a and off
+    // above 0.1 a. The volume correction's 0.1–0.25 ramp let the 2D dam-break front run
+    // away (rms front error 1.56 a at 20 cells, β = 8); this one gives 0.16 (0.19 off).
+    const double t = std::clamp((0.1 - first.norm() / sum) / 0.05, 0.0, 1.0);
+    shift_[i] = -(scale * t * t * (3.0 - 2.0 * t)) * grad_c;
+  }
+}
+
+template <int Dim>
 void Solver<Dim>::advection_pass(double dt) {
   PassTimer timer(timings_[kAdvection]);
   const Index n = p_.size();
   const double alpha = params_.blending;
   const bool constrained = !colliders_.empty() || walls_.enabled;
+  shifting_velocities(dt);
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     if (p_.kinematic[i]) {  // prescribed motion: no interpolation, no blending
@@ -473,8 +514,20 @@ void Solver<Dim>::advection_pass(double dt) {
       continue;
     }
     Vec<Dim> uh = uh_[i];
-    if (constrained) uh = constrain(p_.x[i], uh);
-    Vec<Dim> x = domain_.wrap(p_.x[i] + uh * dt);
+    Vec<Dim> move = uh;
+    if (params_.shifting > 0.0) {
+      // The shifted particle lands δx = u_s Δt away from the material point it followed:
+      // first-order correction of the velocities it carries, u += L δx (Lind et al. 2012).
+      const Vec<Dim> du = p_.L[i] * (shift_[i] * dt);
+      p_.u[i] += du;
+      uh += du;
+      move = uh + shift_[i];
+    }
+    if (constrained) {
+      uh = constrain(p_.x[i], uh);
+      move = constrain(p_.x[i], move);
+    }
+    Vec<Dim> x = domain_.wrap(p_.x[i] + move * dt);
     if (constrained) {
       // A particle that ended inside an obstacle is put back on its surface.
       Vec<Dim> nrm;

@@ -56,7 +56,13 @@ class Simulation:
     time step (s). walls: "separate", "slip", "sticky" or None. wall_friction: Coulomb
     μ ≥ 0. mass_floor: lumped-mass guard in (0, 1]. contact_distance: wall contact within
     this many Δx (≥ 0). reorder_interval: steps between cell reorderings of storage
-    (0 = never). threads: OpenMP threads (default: all cores).
+    (0 = never). shifting: particle-shifting coefficient β ≥ 0 for fluids (0: off):
+    particles also move with u_s = −β a U_max ∇C toward a uniform distribution (C the
+    kernel sum Σ_j V_j W_ij, U_max the largest particle speed; Lind et al. 2012), which
+    keeps shear flows with stagnation points (Taylor–Green) from clustering particles into
+    lines; gated off near free surfaces (one-sided neighborhoods; the 2D dam break keeps
+    its front error with β = 8); the per-step diffusion β a U_max Δt is capped at 0.4 a²
+    (stability), so large β saturates. threads: OpenMP threads (default: all cores).
     """
 
     def __init__(self, dim: int = 2, spacing: float = 0.01, domain=None, *, periodic=None,
@@ -64,7 +70,7 @@ class Simulation:
                  guard: float = 1e-3, blending: float = 0.98, cfl: float = 0.4,
                  dt_max: float = 1e-2, walls: str | None = "separate", wall_friction: float = 0.0,
                  mass_floor: float = 0.5, contact_distance: float = 0.5,
-                 reorder_interval: int = 50, threads: int | None = None):
+                 reorder_interval: int = 50, shifting: float = 0.0, threads: int | None = None):
         if dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim!r}")
         self.dim = dim
@@ -82,6 +88,7 @@ class Simulation:
         if int(reorder_interval) < 0:
             raise ValueError(f"reorder_interval must be >= 0, got {reorder_interval!r}")
         p.reorder_interval = int(reorder_interval)
+        p.shifting = _validate.in_range("shifting", shifting, 0.0, 100.0)
         self.params = p
 
         per = [False] * dim if periodic is None else [bool(v) for v in periodic]
@@ -318,6 +325,7 @@ class Simulation:
             "periodic": self.periodic, "gravity": self.gravity,
             "kernel_scale": self.params.kernel_scale, "regularization": self.params.regularization,
             "blending": self.params.blending, "cfl": self.params.cfl, "dt_max": self.params.dt_max,
+            "shifting": self.params.shifting,
             "walls": self.walls, "materials": [m.describe() for m in self.materials],
             "colliders": [_colliders.describe(s, contact=c, friction=f, velocity=v, inside=i)
                           for s, c, f, v, i in self._colliders],

@@ -29,6 +29,11 @@ struct SolverParams {
   double mass_floor = 0.5;        // lumped mass ≥ mass_floor · m_i (thin neighborhoods)
   double contact_distance = 0.5;  // particles within this many Δx of a wall are in contact
   int reorder_interval = 50;      // steps between storage reorderings in cell order (0: never)
+  // Particle shifting for fluids (Fickian, Lind et al. 2012, JCP 231; scaled as in Sun et
+  // al. 2017, CPC 215): particles also move with u_s = −β a U_max ∇C, C = Σ_j V_j W_ij,
+  // toward a uniform distribution (per-step β a U_max Δt capped at 0.4 a² for stability).
+  // β = 0 (default) is off, the talk's scheme.
+  double shifting = 0.0;
 };
 
 // Thrown when a step produced non-finite positions or velocities.
@@ -119,6 +124,7 @@ class Solver {
   MaterialParams particle_params(Index i) const;
   // 7. position update and velocity blending
   void advection_pass(double dt);
+  void shifting_velocities(double dt);  // u_s into shift_ (zero unless params_.shifting > 0)
   void check_pass();
   void check_dt(double dt) const;  // throws DivergenceError when Δt collapses
 
@@ -148,7 +154,7 @@ class Solver {
   NeighborGrid<Dim> grid_;
   NeighborList neighbors_;
   CorrectionCache<Dim> cache_;
-  std::vector<Vec<Dim>> force_, wall_force_, uh_;
+  std::vector<Vec<Dim>> force_, wall_force_, uh_, shift_;
   std::vector<double> lumped_, pressure_;
 
   double time_ = 0.0, last_dt_ = 0.0;

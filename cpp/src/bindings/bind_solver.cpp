@@ -216,7 +216,8 @@ void bind_solver(py::module_& m) {
       .def_readwrite("dt_max", &SolverParams::dt_max)
       .def_readwrite("mass_floor", &SolverParams::mass_floor)
       .def_readwrite("contact_distance", &SolverParams::contact_distance)
-      .def_readwrite("reorder_interval", &SolverParams::reorder_interval);
+      .def_readwrite("reorder_interval", &SolverParams::reorder_interval)
+      .def_readwrite("shifting", &SolverParams::shifting);
 
   bind_solver_dim<2>(m, "Solver2d");
   bind_solver_dim<3>(m, "Solver3d");

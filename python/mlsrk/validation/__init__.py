@@ -2,5 +2,7 @@
 benchmarks: each returns the error against its reference and the wall time."""
 
 from .dam_break import dam_break
+from .oscillating_plate import oscillating_plate
+from .taylor_green import taylor_green
 
-__all__ = ["dam_break"]
+__all__ = ["dam_break", "oscillating_plate", "taylor_green"]

@@ -1,0 +1,105 @@
+"""Quick versions of the validation cases (full sweeps: benchmarks/taylor_green.py and
+benchmarks/oscillating_plate.py), and the particle shifting they rely on."""
+
+import math
+
+import numpy as np
+import pytest
+
+import mlsrk
+from mlsrk.validation import oscillating_plate, taylor_green
+from mlsrk.validation.oscillating_plate import FE_PERIOD, plate_fe_period, thin_plate_period
+
+
+def test_taylor_green_follows_the_analytic_vortex():
+    """32² particles to t = 1 (~7 s). Measured at the defaults (α_b = 1, shifting β = 8,
+    γ = 7, no volume correction): L1 = 0.018, L∞ = 0.058 (of the analytic max speed
+    0.454), KE 4% above exp(2bt) (the discrete viscous term is ~2% weak at this
+    resolution; it converges at second order) and the KE decay rate 2% slow. Tolerances are
+    about twice those: L1 < 0.04, L∞ < 0.12, KE within 10%, rate within 5%. L∞ moves by
+    ~15% under round-off-level changes (the particle disorder is chaotic), hence the
+    margin. Without shifting the run diverges at t ≈ 0.13, and the talk's α_b = 0.98
+    damps the vortex to L1 = 0.12, so either would fail."""
+    r = taylor_green(32, t_end=1.0, threads=1)
+    print(f"L1={r['l1_t1']:.4f} Linf={r['linf_t1']:.4f} KE/KE_exact={r['kinetic_energy_ratio_t_end']:.4f} "
+          f"rate/exact={r['decay_rate'] / r['decay_rate_exact']:.4f} steps={r['steps']} "
+          f"wall={r['wall_seconds']:.1f}s")
+    assert not r["diverged"]
+    assert r["l1_t1"] < 0.04 and r["linf_t1"] < 0.12
+    assert abs(r["kinetic_energy_ratio_t_end"] - 1.0) < 0.10
+    assert abs(r["decay_rate"] / r["decay_rate_exact"] - 1.0) < 0.05
+
+
+def test_oscillating_plate_period_converges_toward_the_plane_strain_value():
+    """3 and 5 particles through the thickness, 2.3 periods each (~13 s together).
+    Measured: T = 0.2828 s (n = 3) and 0.2681 s (n = 5); 7 and 9 give 0.2635 s, and the
+    linearized operator's lowest eigen-period converges at order ~1.4 to ~0.256 s, against
+    the plane-strain FE period 0.2550 s and thin-plate theory 0.2541 s (the SPH codes
+    report 0.284 s). Tolerances: the period must drop with resolution and lie within 8% of
+    the FE value at n = 5 (5.1% measured; plane stress, a loose clamp or a halved
+    stiffness are off by > 9%). With α_b = 0.995 the energy must stay within 2% (+1.2%
+    at n = 3, mostly time-stepping error at cfl = 0.4; +0.5% at n = 5), the tip amplitude
+    within 3% (0.2% measured), and J in [0.9, 1.1] (|J − 1| < 5% measured; a fractured
+    or hourglassing plate leaves that range)."""
+    periods = {}
+    for n in (3, 5):
+        r = oscillating_plate(n, threads=1)
+        pk = r["peak_amplitudes"]
+        print(f"n={n}: T={r['period']:.4f} s ({r['error_vs_fe']:+.2%} vs FE, {r['error_vs_sph']:+.2%} vs SPH) "
+              f"periods={r['periods_measured']:.2f} E1/E0={r['energy_ratio']:.4f} peaks={np.round(pk, 4)} "
+              f"J=[{r['J_min']:.3f}, {r['J_max']:.3f}] wall={r['wall_seconds']:.1f}s")
+        assert r["periods_measured"] >= 1.5
+        assert abs(r["energy_ratio"] - 1.0) < 0.02
+        assert abs(pk[-1] / pk[0] - 1.0) < 0.03
+        assert 0.9 < r["J_min"] and r["J_max"] < 1.1
+        periods[n] = r["period"]
+    assert FE_PERIOD < periods[5] < periods[3]
+    assert abs(periods[5] - FE_PERIOD) / FE_PERIOD < 0.08
+
+
+def test_plate_fe_reference_agrees_with_thin_plate_theory():
+    """The FE reference is an independent implementation: at H/L = 0.1 shear flexibility
+    lengthens the period by ~0.4% over thin-plate theory (Timoshenko), so 20×2 elements
+    must be within 1% of it, and within 0.5% of the converged 60×6 value FE_PERIOD."""
+    T = plate_fe_period(20, 2)
+    assert abs(T - thin_plate_period()) / thin_plate_period() < 0.01
+    assert abs(T - FE_PERIOD) / FE_PERIOD < 0.005
+
+
+def _min_periodic_distance(x, box=1.0):
+    d = x[:, None, :] - x[None, :, :]
+    d -= box * np.round(d / box)
+    r = np.sqrt((d ** 2).sum(-1))
+    np.fill_diagonal(r, np.inf)
+    return r.min(axis=1)
+
+
+@pytest.mark.parametrize("shifting", [0.0, 8.0])
+def test_shifting_evens_out_a_jittered_fluid(shifting):
+    """A jittered (±0.2Δx) periodic fluid translating uniformly: with β = 0 the particles
+    keep their disorder exactly (uniform flow, no forces); with β = 8 shifting must
+    spread them apart, the smallest nearest-neighbor distance going from 0.64Δx to above
+    0.9Δx (0.99 measured) within 0.5 s, while the mean flow (momentum) is unchanged to
+    1e-3. (At ±0.35Δx the free-surface gate, which reads one-sided neighborhoods, also
+    sees the disorder and holds most particles back: 0.37 -> 0.47Δx.)"""
+    n = 20
+    dx = 1.0 / n
+    sim = mlsrk.Simulation(dim=2, spacing=dx, domain=((0, 0), (1, 1)), periodic=(True, True),
+                           gravity=(0, 0), walls=None, blending=1.0, shifting=shifting, threads=1)
+    fluid = mlsrk.Fluid(density=1.0, bulk_modulus=100.0, tension=True)
+    sim.add(mlsrk.Box((0, 0), (1, 1)), fluid, velocity=(1.0, 0.5), jitter=0.2, seed=3)
+    d0 = _min_periodic_distance(sim.positions).min() / dx
+    sim.advance(0.5)
+    d1 = _min_periodic_distance(sim.positions).min() / dx
+    mean_u = sim.momentum() / sim.masses.sum()
+    print(f"shifting={shifting}: min NN distance {d0:.3f} -> {d1:.3f} dx, mean u {mean_u}")
+    assert np.allclose(mean_u, [1.0, 0.5], atol=1e-3)
+    if shifting == 0.0:
+        assert math.isclose(d1, d0, rel_tol=1e-6, abs_tol=1e-9)
+    else:
+        assert d0 < 0.7 and d1 > 0.9
+
+
+def test_shifting_is_validated():
+    with pytest.raises(ValueError, match="shifting"):
+        mlsrk.Simulation(dim=2, shifting=-1.0)
