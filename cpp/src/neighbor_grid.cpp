@@ -86,6 +86,9 @@ void NeighborGrid<Dim>::build(const Vec<Dim>* points, Index count, double cell_s
 template <int Dim>
 void build_neighbor_list(const NeighborGrid<Dim>& grid, const Vec<Dim>* queries, Index query_count,
                          double radius, NeighborList& out) {
+  // Row length of the previous build, to size the per-thread buffers once (the solver
+  // rebuilds every step with nearly the same counts).
+  const double previous_row = out.rows() > 0 ? static_cast<double>(out.nnz()) / out.rows() : 0.0;
   out.offsets.assign(static_cast<size_t>(query_count) + 1, 0);
   // The support is open: pairs at exactly `radius` (a lattice's second ring when a = Δx)
   // have zero weight, and round-off must not let them in.
@@ -110,6 +113,7 @@ void build_neighbor_list(const NeighborGrid<Dim>& grid, const Vec<Dim>* queries,
     const Index begin = query_count * t / threads, end = query_count * (t + 1) / threads;
     auto& local = blocks[t];
     local.clear();
+    local.reserve(static_cast<size_t>(1.1 * previous_row * static_cast<double>(end - begin)) + 64);
     for (Index i = begin; i < end; ++i) {
       grid.for_each_near(queries[i], radius, [&](Index j, const Vec<Dim>&) {
         local.push_back(static_cast<std::int32_t>(j));
