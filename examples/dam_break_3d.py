@@ -17,15 +17,16 @@ view (x, z).
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _example  # noqa: E402  (shared command line of the examples)
+
 import mlsrk
 from mlsrk.preview import preview_png
-from mlsrk.validation.reference import martin_moyce
 
 NAME = "dam_break_3d"
 A = 0.1  # column width a (m); depth a, height 2a
@@ -49,14 +50,8 @@ def build(resolution: float = 1.0, threads: int | None = None) -> mlsrk.Simulati
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--resolution", type=float, default=1.0,
-                        help="particle-count scale: 8*resolution particles across the column")
-    parser.add_argument("--until", type=float, default=0.25, help="end time (s)")
-    parser.add_argument("--fps", type=float, default=30.0, help="output frames per simulated second")
-    parser.add_argument("--out", default=os.path.join("examples_out", NAME), help="output folder")
-    parser.add_argument("--threads", type=int, default=None, help="OpenMP threads (default: all)")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser = _example.parser(__doc__, until=0.25, name=NAME,
+                             resolution_help="particle-count scale: 8*resolution particles across the column")
     args = parser.parse_args(argv)
 
     sim = build(args.resolution, args.threads)
@@ -66,17 +61,7 @@ def main(argv=None) -> int:
     summary = sim.run(until=args.until, fps=args.fps, output=results, progress=not args.quiet)
     print(summary)
 
-    # Surge front in the units of Martin & Moyce: Z = z/a at T = t √(2g/a), until it
-    # reaches the end wall (Z = 4).
-    res = mlsrk.read_results(results)
-    T = res.times * np.sqrt(2.0 * G / A)
-    Z = np.array([(res.frame(k)["positions"][:, 0].max() + 0.5 * sim.spacing) / A
-                  for k in range(res.num_frames)])
-    T_ref, Z_ref = martin_moyce()
-    print(f"{NAME}: surge front   T   Z (mlsrk)   Z (Martin & Moyce)")
-    for t_ in (1.0, 1.5, 2.0, 2.5, 3.0):
-        if t_ <= T[-1]:
-            print(f"{NAME}:             {t_:.1f}   {np.interp(t_, T, Z):9.2f}   {np.interp(t_, T_ref, Z_ref):8.2f}")
+    _example.print_surge_front(NAME, results, sim.spacing, A, G)
     png = preview_png(results, os.path.join(args.out, f"{NAME}.png"))
     print(f"{NAME}: results {results}, preview {png}")
     return 0

@@ -16,11 +16,13 @@ gravitational) at the start and at the end.
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _example  # noqa: E402  (shared command line of the examples)
 
 import mlsrk
 from mlsrk.preview import preview_png
@@ -50,14 +52,8 @@ def build(resolution: float = 1.0, threads: int | None = None) -> mlsrk.Simulati
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--resolution", type=float, default=1.0,
-                        help="particle-count scale: 20*resolution particles across the block")
-    parser.add_argument("--until", type=float, default=1.0, help="end time (s)")
-    parser.add_argument("--fps", type=float, default=30.0, help="output frames per simulated second")
-    parser.add_argument("--out", default=os.path.join("examples_out", NAME), help="output folder")
-    parser.add_argument("--threads", type=int, default=None, help="OpenMP threads (default: all)")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser = _example.parser(__doc__, until=1.0, name=NAME,
+                             resolution_help="particle-count scale: 20*resolution particles across the block")
     args = parser.parse_args(argv)
 
     sim = build(args.resolution, args.threads)

@@ -22,11 +22,13 @@ Printed per run, at the start and at the end:
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _example  # noqa: E402  (shared command line of the examples)
 
 import mlsrk
 from mlsrk.preview import preview_png
@@ -146,14 +148,8 @@ def comparison_png(runs: list[tuple[float, str]], png: str, frames: int = 4) -> 
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--resolution", type=float, default=1.0,
-                        help="particle-count scale: spacing 4 mm / resolution")
-    parser.add_argument("--until", type=float, default=0.7, help="end time (s)")
-    parser.add_argument("--fps", type=float, default=30.0, help="output frames per simulated second")
-    parser.add_argument("--out", default=os.path.join("examples_out", NAME), help="output folder")
-    parser.add_argument("--threads", type=int, default=None, help="OpenMP threads (default: all)")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser = _example.parser(__doc__, until=0.7, name=NAME,
+                             resolution_help="particle-count scale: spacing 4 mm / resolution")
     parser.add_argument("--volume-correction", type=float, default=None, metavar="RATE",
                         help="fluid volume correction in [0, 1] (default: run both "
                              f"{' and '.join(map(str, DEFAULT_CORRECTIONS))})")
