@@ -3,6 +3,7 @@ add_library(mlsrk_core STATIC
   src/neighbor_grid.cpp
   src/correction.cpp
   src/shape_functions.cpp
+  src/phase_field.cpp
   src/solver.cpp
 )
 target_include_directories(mlsrk_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

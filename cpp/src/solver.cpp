@@ -50,9 +50,11 @@ int Solver<Dim>::add_material(const MaterialParams& m) {
   for (int k = 0; k < m.phases; ++k) {
     const int j = m.phase_material[k];
     if (j < 0 || j >= static_cast<int>(materials_.size()) || materials_[j].phases != 0 ||
-        materials_[j].kind != m.kind)
+        (materials_[j].kind != m.kind &&
+         !(materials_[j].kind == MaterialKind::Fluid && m.kind != MaterialKind::Snow)))
       throw std::invalid_argument("mixture phase " + std::to_string(k) +
-                                  ": unknown material, a mixture, or another kind");
+                                  ": unknown material, a mixture, or another kind (only Fluid "
+                                  "phases may join a NeoHookean, Sand or VonMises mixture)");
   }
   materials_.push_back(m);
   plastic_ = plastic_ || m.plastic();
@@ -97,6 +99,70 @@ void Solver<Dim>::set_walls(bool enabled, Contact contact, double friction) {
 }
 
 template <int Dim>
+void Solver<Dim>::set_phase_field(const PhaseFieldParams& p) {
+  if (p.enabled && (p.phases < 2 || p.phases > kMaxPhases))
+    throw std::invalid_argument("phase field: phases must be 2 to " + std::to_string(kMaxPhases));
+  phase_params_ = p;
+  phase_.set_laplacian_radius(0.0);
+}
+
+template <int Dim>
+PhaseFieldContext<Dim> Solver<Dim>::phase_context() const {
+  PhaseFieldContext<Dim> ctx;
+  ctx.domain = &domain_;
+  ctx.inv_a = 1.0 / correction_params_.a;
+  ctx.n = p_.size();
+  ctx.rows = rows_;
+  ctx.total = p_.size() + ghosts_.size();
+  ctx.x = wx_.data();
+  ctx.V = wV_.data();
+  ctx.ghost_source = ghosts_.source.data();
+  ctx.neighbors = &neighbors_;
+  ctx.cache = &cache_;
+  return ctx;
+}
+
+template <int Dim>
+void Solver<Dim>::phase_field_pass(double dt) {
+  PassTimer timer(timings_[kPhaseField]);
+  const PhaseFieldContext<Dim> ctx = phase_context();
+  // The spectrum estimate follows the particle set: renewed when storage is reordered.
+  const Index interval = params_.reorder_interval > 0 ? params_.reorder_interval : 50;
+  if (steps_ % interval == 0 || !(phase_.laplacian_radius() > 0.0)) phase_.refresh_spectrum(phase_params_, ctx);
+  phase_.advance(phase_params_, ctx, p_.c, dt);
+}
+
+template <int Dim>
+void Solver<Dim>::prepare_neighborhoods() {
+  neighbor_pass();
+  volume_pass();
+  correction_pass();
+}
+
+template <int Dim>
+double Solver<Dim>::phase_field_energy() {
+  prepare_neighborhoods();
+  return phase_.energy(phase_params_, phase_context(), p_.c);
+}
+
+template <int Dim>
+Concentration Solver<Dim>::phase_field_total() {
+  prepare_neighborhoods();
+  return phase_.total(phase_params_, phase_context(), p_.c);
+}
+
+template <int Dim>
+double Solver<Dim>::phase_field_dt() {
+  prepare_neighborhoods();
+  // A diagnostic: the estimate the steps use is left as it was (restarts stay exact).
+  const double kept = phase_.laplacian_radius();
+  phase_.refresh_spectrum(phase_params_, phase_context());
+  const double dt = phase_.euler_dt(phase_params_);
+  phase_.set_laplacian_radius(kept);
+  return dt;
+}
+
+template <int Dim>
 double Solver<Dim>::stable_dt() const {
   double c_max = 0.0, nu_max = 0.0;
   for (const auto& m : materials_) {
@@ -129,6 +195,7 @@ double Solver<Dim>::step(double dt) {
   stress_pass();
   momentum_pass(dt);
   boundary_pass(dt);
+  if (phase_params_.enabled) phase_field_pass(dt);
   deformation_pass(dt);
   if (plastic_ || mixed_) plasticity_pass(dt);
   advection_pass(dt);
@@ -156,9 +223,7 @@ Index Solver<Dim>::advance(double until) {
 
 template <int Dim>
 void Solver<Dim>::compute_forces() {
-  neighbor_pass();
-  volume_pass();
-  correction_pass();
+  prepare_neighborhoods();
   stress_pass();
   force_gather();
 }

@@ -2,6 +2,7 @@
 (Chen et al., SIGGRAPH Asia 2020).
 
 Public surface: Simulation; materials Fluid, NeoHookean, Snow, Sand, VonMises, Mixture;
+PhaseField (Cahn–Hilliard evolution of the concentrations);
 shapes Box, Sphere, Cylinder, Mesh and sample(); colliders Plane (and the shapes);
 load_scene() for TOML scene files; shape_functions(); threads."""
 
@@ -9,6 +10,7 @@ from . import _core
 from ._core import DivergenceError
 from .colliders import Plane
 from .materials import Fluid, Mixture, NeoHookean, Sand, Snow, VonMises
+from .phase_field import PhaseField
 from .shape_functions import ShapeFunctions, shape_functions
 from .output import FrameWriter, read_results
 from .shapes import Box, Cylinder, Difference, Intersection, Sphere, Union, sample
@@ -32,7 +34,7 @@ def get_num_threads() -> int:
 
 __all__ = [
     "Simulation", "ParticleGroup", "RunSummary", "DivergenceError",
-    "Fluid", "NeoHookean", "Snow", "Sand", "VonMises", "Mixture",
+    "Fluid", "NeoHookean", "Snow", "Sand", "VonMises", "Mixture", "PhaseField",
     "Box", "Sphere", "Cylinder", "Union", "Intersection", "Difference", "Plane", "Mesh", "sample",
     "FrameWriter", "read_results", "load_scene", "SceneError",
     "ShapeFunctions", "shape_functions", "set_num_threads", "get_num_threads",

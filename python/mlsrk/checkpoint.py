@@ -48,6 +48,8 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
         f.attrs["num_particles"] = np.int64(s.size)
         f.attrs["mlsrk_version"] = __import__("mlsrk").__version__
         f.attrs["meta"] = json.dumps(meta or {})
+        # The phase field's stability estimate decides its substeps: part of the state.
+        f.attrs["phase_field_laplacian_radius"] = np.float64(s.phase_field_laplacian_radius)
         g = f.create_group("particles")
         for name in STATE_FIELDS:
             g.create_dataset(name, data=np.array(getattr(s, name)))
@@ -107,5 +109,7 @@ def load_checkpoint(sim, path) -> dict:
             s.set_collider(k, col)
         s.set_time(float(f.attrs["time"]))
         s.set_steps(int(f.attrs["steps"]))
+        sim._sync_phase_field()
+        s.phase_field_laplacian_radius = float(f.attrs.get("phase_field_laplacian_radius", 0.0))
         meta = json.loads(f.attrs["meta"])
     return meta

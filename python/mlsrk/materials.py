@@ -269,7 +269,12 @@ class Mixture:
     fractions of the phases, Σ c = 1; prescribed, see Simulation.set_concentrations).
 
     phases: 1 to 4 materials of one type (e.g. dry and wet Sand, or a strong and a weak
-    VonMises). rule: how moduli, bulk modulus and viscosities mix: "linear" Σ c_k q_k
+    VonMises), or Fluid phases next to one solid type (NeoHookean, Sand, VonMises): the
+    mixture then behaves as that solid type, and a Fluid phase enters with no shear
+    modulus, λ = its bulk modulus, no yield strength and its viscosity, so that a particle
+    turns from solid to liquid as its fluid concentration rises (dissolution, wetting;
+    use rule="linear" there: the geometric and harmonic rules send the yield parameters to
+    0 as soon as any fluid is present). rule: how moduli, bulk modulus and viscosities mix: "linear" Σ c_k q_k
     (Voigt, default), "geometric" Π q_k^{c_k} (log-linear, usual for viscosity), "harmonic"
     1/Σ(c_k/q_k) (Reuss, the soft phase dominates). Rest density always mixes linearly,
     ρ_rest(c) = Σ c_k ρ_k, and a change of it changes the particle's rest volume:
@@ -291,9 +296,13 @@ class Mixture:
         if not 1 <= len(phases) <= MAX_PHASES:
             raise ValueError(f"phases must hold 1 to {MAX_PHASES} materials, got {len(phases)}")
         kinds = {type(m) for m in phases}
-        if len(kinds) != 1 or not issubclass(next(iter(kinds)), (Fluid, NeoHookean, _Elastoplastic)):
-            raise ValueError(f"phases must be materials of one type (Fluid, NeoHookean, Snow, Sand "
-                             f"or VonMises), got {[type(m).__name__ for m in phases]}")
+        solids = kinds - {Fluid}
+        allowed = (Fluid, NeoHookean, _Elastoplastic)
+        if (not all(issubclass(t, allowed) for t in kinds) or len(solids) > 1
+                or (solids and Fluid in kinds and issubclass(next(iter(solids)), Snow))):
+            raise ValueError("phases must be materials of one type (Fluid, NeoHookean, Snow, Sand "
+                             "or VonMises), or Fluid phases with one of NeoHookean, Sand, VonMises; "
+                             f"got {[type(m).__name__ for m in phases]}")
         if self.rule not in _RULES:
             raise ValueError(f"rule must be one of {sorted(_RULES)}, got {self.rule!r}")
         if self.yield_threshold is not None:
@@ -306,10 +315,15 @@ class Mixture:
 
     @property
     def plastic(self) -> bool:
-        return isinstance(self.phases[0], _Elastoplastic)
+        return isinstance(self.kind_material, _Elastoplastic)
+
+    @property
+    def kind_material(self):
+        """The phase whose kind the mixture has: the first solid phase, else phase 0."""
+        return next((m for m in self.phases if not isinstance(m, Fluid)), self.phases[0])
 
     def to_core(self, phase_indices) -> "_core.MaterialParams":
-        p = self.phases[0].to_core()
+        p = self.kind_material.to_core()
         p.phases = len(self.phases)
         idx = list(phase_indices) + [0] * (MAX_PHASES - len(phase_indices))
         p.phase_material = idx

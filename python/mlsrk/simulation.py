@@ -11,6 +11,7 @@ import numpy as np
 from . import _core, _validate, colliders as _colliders, shapes as _shapes
 from . import materials as _materials
 from .materials import PLASTIC, Fluid, Mixture, NeoHookean
+from .phase_field import PhaseField
 
 _MATERIAL_TYPES = (Fluid, NeoHookean, *PLASTIC, Mixture)
 
@@ -63,6 +64,8 @@ class Simulation:
     lines; gated off near free surfaces (one-sided neighborhoods; the 2D dam break keeps
     its front error with β = 8); the per-step diffusion β a U_max Δt is capped at 0.4 a²
     (stability), so large β saturates. threads: OpenMP threads (default: all cores).
+    phase_field: an mlsrk.PhaseField to evolve the concentrations by Cahn–Hilliard (None:
+    concentrations stay as prescribed); see also set_phase_field.
     """
 
     def __init__(self, dim: int = 2, spacing: float = 0.01, domain=None, *, periodic=None,
@@ -70,7 +73,8 @@ class Simulation:
                  guard: float = 1e-3, blending: float = 0.98, cfl: float = 0.4,
                  dt_max: float = 1e-2, walls: str | None = "separate", wall_friction: float = 0.0,
                  mass_floor: float = 0.5, contact_distance: float = 0.5,
-                 reorder_interval: int = 50, shifting: float = 0.0, threads: int | None = None):
+                 reorder_interval: int = 50, shifting: float = 0.0, threads: int | None = None,
+                 phase_field: PhaseField | None = None):
         if dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim!r}")
         self.dim = dim
@@ -132,6 +136,9 @@ class Simulation:
         self._material_index: dict = {}
         self._colliders: list = []
         self._groups: list = []
+        self.phase_field: PhaseField | None = None
+        if phase_field is not None:
+            self.set_phase_field(phase_field)
 
     # ---- scene -----------------------------------------------------------------------
     def _material(self, material) -> int:
@@ -238,10 +245,71 @@ class Simulation:
         self._colliders.append((shape, contact, friction, velocity, inside))
         return self._solver.add_collider(c)
 
+    def set_phase_field(self, phase_field: PhaseField | None) -> None:
+        """Turns Cahn–Hilliard evolution of the concentrations on (an mlsrk.PhaseField) or
+        off (None). Without it no phase-field pass runs (sim.timings["phase_field"] stays 0)."""
+        if phase_field is not None and not isinstance(phase_field, PhaseField):
+            raise ValueError(f"phase_field must be an mlsrk.PhaseField or None, got {phase_field!r}")
+        self.phase_field = phase_field
+        self._phase_synced = False
+
+    def _sync_phase_field(self):
+        # The phase count is known once the mixtures are in: apply before the first use.
+        if getattr(self, "_phase_synced", True):
+            return
+        pf = self.phase_field
+        if pf is None:
+            self._solver.set_phase_field(_core.PhaseFieldParams())
+        else:
+            mixed = max([m.num_phases for m in self.materials if isinstance(m, Mixture)], default=1)
+            k = pf.phases if pf.phases is not None else max(2, mixed)
+            if k < mixed:
+                raise ValueError(f"PhaseField phases={k} is fewer than the {mixed} phases of the "
+                                 "scene's Mixture materials")
+            kept = self._solver.phase_field_laplacian_radius
+            self._solver.set_phase_field(pf.to_core(k))
+            self._solver.phase_field_laplacian_radius = kept
+        self._phase_synced = True
+
+    def _phase_count(self) -> int:
+        if self.phase_field is None:
+            return 0
+        self._sync_phase_field()
+        return self._solver.phase_field_params.phases
+
+    def phase_field_energy(self) -> float:
+        """Discrete Cahn–Hilliard free energy E_h of the current state (J, per unit depth in
+        2D): Σ_i w_i Σ_k f(c_ik) + κ/2 Σ_j V_j Σ_k |∇c_k(x_j)|² (+ the stabilization term)."""
+        self._require_phase_field()
+        return self._solver.phase_field_energy()
+
+    def phase_field_totals(self) -> np.ndarray:
+        """(k,) Σ_i w_i c_ik, the amounts of each phase (m^d) the phase field conserves."""
+        self._require_phase_field()
+        return np.array(self._solver.phase_field_total()[:self._phase_count()])
+
+    def phase_field_stats(self) -> dict:
+        """euler_dt: the explicit stability limit on the current particles (s);
+        evaluations: right-hand-side evaluations of the last step (the cost; 1 per Euler
+        substep, s per RKL2 stage count); clipped: concentration amount (m^d) moved by the
+        bound enforcement so far (given back conservatively); clipped_updates: how many
+        particle updates were clipped."""
+        self._require_phase_field()
+        return {"euler_dt": self._solver.phase_field_dt(),
+                "evaluations": int(self._solver.phase_field_evaluations),
+                "clipped": float(self._solver.phase_field_clipped),
+                "clipped_updates": int(self._solver.phase_field_clipped_count)}
+
+    def _require_phase_field(self):
+        if self.phase_field is None:
+            raise ValueError("this simulation has no phase field: pass phase_field=mlsrk.PhaseField(...)")
+        self._check_ready()
+
     # ---- stepping --------------------------------------------------------------------
     def _check_ready(self):
         if self._solver.size == 0:
             raise ValueError("the simulation has no particles: call sim.add(...) first")
+        self._sync_phase_field()
 
     def stable_dt(self) -> float:
         return self._solver.stable_dt()
@@ -309,7 +377,7 @@ class Simulation:
         }
         if self._solver.has_plastic:
             all_fields["plastic_J"] = self.plastic_J
-        if self._solver.has_mixture:
+        if self._solver.has_mixture or self.phase_field is not None:
             all_fields["concentration"] = self.concentrations
         names = all_fields.keys() if fields is None else fields
         return {k: np.ascontiguousarray(all_fields[k][order]) for k in names}
@@ -326,6 +394,7 @@ class Simulation:
             "kernel_scale": self.params.kernel_scale, "regularization": self.params.regularization,
             "blending": self.params.blending, "cfl": self.params.cfl, "dt_max": self.params.dt_max,
             "shifting": self.params.shifting,
+            "phase_field": None if self.phase_field is None else self.phase_field.describe(),
             "walls": self.walls, "materials": [m.describe() for m in self.materials],
             "colliders": [_colliders.describe(s, contact=c, friction=f, velocity=v, inside=i)
                           for s, c, f, v, i in self._colliders],
@@ -391,15 +460,17 @@ class Simulation:
 
     @property
     def num_phases(self) -> int:
-        """Largest phase count among the scene's Mixture materials (1 without mixtures)."""
-        return max([m.num_phases for m in self.materials if isinstance(m, Mixture)], default=1)
+        """Largest phase count among the scene's Mixture materials and its phase field (1
+        without either)."""
+        return max([m.num_phases for m in self.materials if isinstance(m, Mixture)] +
+                   [self._phase_count()], default=1)
 
     @property
     def concentrations(self) -> np.ndarray:
         """(n, k) view of the phase concentrations (k = num_phases; particles of a material
         with fewer phases have zeros beyond theirs, unmixed particles (1, 0, ...)).
-        Prescribed: nothing evolves them yet. Write through set_concentrations, which
-        checks Σ c = 1."""
+        Prescribed unless the simulation has a phase_field, which evolves them every step.
+        Write through set_concentrations, which checks Σ c = 1."""
         return self._solver.concentrations[:, :self.num_phases]
 
     def set_concentrations(self, values, material=None) -> None:
@@ -533,10 +604,10 @@ class Simulation:
 def _mixed_energy(m: Mixture, c, F, Jp, dim) -> float:
     p = _core.mix_params(m.to_core(range(m.num_phases)), [ph.to_core() for ph in m.phases], list(c))
     F = np.ascontiguousarray(F[None])
-    if isinstance(m.phases[0], PLASTIC):
+    if isinstance(m.kind_material, PLASTIC):
         return float(_core.energy_density(p, F, np.array([Jp]))[0])
     J = float(np.linalg.det(F[0]))
-    if isinstance(m.phases[0], NeoHookean):
+    if isinstance(m.kind_material, NeoHookean):
         lj = np.log(J)
         return 0.5 * p.mu * (float(np.sum(F * F)) - dim) - p.mu * lj + 0.5 * p.lambda_ * lj ** 2
     g = p.gamma

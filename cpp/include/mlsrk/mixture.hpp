@@ -12,6 +12,12 @@
 // threshold (wet sand or wet paper is weaker). threshold < 0: s = 1 (plain mixing).
 // Hardening ξ, γ and flags come from phase 0. Zero-valued parameters (e.g. no viscosity)
 // are mixed as zero under Geometric/Harmonic when any phase has zero.
+// Phases may be Fluid materials next to materials of one solid kind (NeoHookean, Sand,
+// VonMises): the mixture then has the solid kind and a fluid phase enters it as the same
+// kind with no shear modulus, λ = its bulk modulus K (so p = −K log J for small strain,
+// the Tait EOS to first order), no yield strength (friction angle, cohesion, yield stress
+// 0) and its viscosities: the talk's unified model, where a dissolving solid is a
+// particle whose parameters slide toward the fluid's.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -48,6 +54,20 @@ inline double mix_value(MixRule rule, const double* q, const double* c, int k) {
 }
 }  // namespace detail
 
+// Phase material m seen as a phase of a mixture of kind `kind` (see the header comment).
+inline MaterialParams phase_as(const MaterialParams& m, MaterialKind kind) {
+  if (m.kind == kind || m.kind != MaterialKind::Fluid) return m;
+  MaterialParams out = m;
+  out.kind = kind;
+  out.mu = 0.0;
+  out.lambda = m.bulk_modulus;
+  out.friction_angle = 0.0;
+  out.cohesion = 0.0;
+  out.yield_stress = 0.0;
+  out.plastic_viscosity = 0.0;
+  return out;
+}
+
 // Yield-parameter blend factor s in [0, 1] (see the header comment).
 inline double yield_blend(const MaterialParams& mix, const Concentration& c) {
   if (mix.yield_threshold < 0.0) return 1.0;
@@ -60,7 +80,9 @@ inline double yield_blend(const MaterialParams& mix, const Concentration& c) {
 inline MaterialParams mix_params(const MaterialParams& mix, const std::vector<MaterialParams>& materials,
                                  const Concentration& c) {
   const int k = mix.phases;
-  const MaterialParams& base = materials[mix.phase_material[0]];
+  MaterialParams ph[kMaxPhases];
+  for (int j = 0; j < k; ++j) ph[j] = phase_as(materials[mix.phase_material[j]], mix.kind);
+  const MaterialParams& base = ph[0];
   MaterialParams out = base;
   out.phases = 0;
   double w[kMaxPhases] = {0.0, 0.0, 0.0, 0.0}, q[kMaxPhases];
@@ -69,7 +91,7 @@ inline MaterialParams mix_params(const MaterialParams& mix, const std::vector<Ma
   for (int j = 0; j < k; ++j) sum += std::max(c[j], 0.0);
   for (int j = 0; j < k; ++j) w[j] = sum > 0.0 ? std::max(c[j], 0.0) / sum : (j == 0 ? 1.0 : 0.0);
   auto mixed = [&](double MaterialParams::*field, MixRule rule) {
-    for (int j = 0; j < k; ++j) q[j] = materials[mix.phase_material[j]].*field;
+    for (int j = 0; j < k; ++j) q[j] = ph[j].*field;
     return detail::mix_value(rule, q, w, k);
   };
   // Rest density mixes linearly in volume fractions whatever the rule (mass is additive).

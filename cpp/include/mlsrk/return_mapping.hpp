@@ -74,7 +74,7 @@ inline void return_sand(const MaterialParams& p, Mat<Dim>& Fe, double& Jp) {
   const double v = p.volume_correction ? std::log(Jp) : 0.0;
   const double stiff = Dim * p.lambda + 2.0 * p.mu;
   const double t_apex =
-      p.cohesion > 0.0 ? Dim * p.cohesion / std::tan(p.friction_angle) / stiff : 0.0;
+      p.cohesion > 0.0 && p.friction_angle > 0.0 ? Dim * p.cohesion / std::tan(p.friction_angle) / stiff : 0.0;
   if (log_trial + v >= t_apex) {
     eps.setConstant(std::clamp(log_trial, 0.0, t_apex) / Dim);
     changed = true;
@@ -87,8 +87,10 @@ inline void return_sand(const MaterialParams& p, Mat<Dim>& Fe, double& Jp) {
     const double t = eps.sum();
     const Vec<Dim> dev = eps.array() - t / Dim;
     const double norm = dev.norm();
+    // μ = 0 (a fluid phase of a mixture): no shear strain is stored at all.
     const double dgamma =
-        norm + drucker_prager_alpha<Dim>(p.friction_angle) * stiff / (2.0 * p.mu) * (t - t_apex);
+        p.mu > 0.0 ? norm + drucker_prager_alpha<Dim>(p.friction_angle) * stiff / (2.0 * p.mu) * (t - t_apex)
+                   : norm;
     if (dgamma > 0.0 && norm > 0.0) {
       eps -= (dgamma / norm) * dev;
       changed = true;
@@ -118,12 +120,14 @@ inline void return_von_mises(const MaterialParams& p, double dt, Mat<Dim>& Fe, d
   const double t = eps.sum();
   const Vec<Dim> dev = eps.array() - t / Dim;
   const double norm = dev.norm();
-  const double r = std::sqrt(2.0 / 3.0) * p.yield_stress / (2.0 * p.mu);
+  // μ = 0 (a fluid phase of a mixture): no shear strain is stored at all.
+  const double r = p.mu > 0.0 ? std::sqrt(2.0 / 3.0) * p.yield_stress / (2.0 * p.mu) : 0.0;
   const double excess = norm - r;
   if (excess <= 0.0 && !floored) return;
   if (excess > 0.0) {
     double dgamma = excess;
-    if (p.plastic_viscosity > 0.0) dgamma = excess / (1.0 + p.plastic_viscosity / (2.0 * p.mu * dt));
+    if (p.plastic_viscosity > 0.0 && p.mu > 0.0)
+      dgamma = excess / (1.0 + p.plastic_viscosity / (2.0 * p.mu * dt));
     eps -= (dgamma / norm) * dev;
   }
   Fe = svd_compose(s, Vec<Dim>(eps.array().exp()));

@@ -1,8 +1,9 @@
 #pragma once
 // The explicit MLSRK time step (DESIGN.md §4, the talk's Algorithm 1), one function per
-// pass, called in order by step(). Phase-field passes (4, 5) belong to a later issue and
-// slot in between momentum and deformation; the return mapping (plasticity_pass) follows
-// the F update and runs only in scenes with plastic or mixture materials.
+// pass, called in order by step(). The phase field (passes 4–5, phase_field.hpp) runs
+// between the boundary conditions and the F update, only when enabled; the return mapping
+// (plasticity_pass) follows the F update and runs only in scenes with plastic or mixture
+// materials.
 #include <array>
 #include <stdexcept>
 #include <string>
@@ -14,6 +15,7 @@
 #include "mlsrk/mixture.hpp"
 #include "mlsrk/neighbor_grid.hpp"
 #include "mlsrk/particles.hpp"
+#include "mlsrk/phase_field.hpp"
 #include "mlsrk/wall_ghosts.hpp"
 
 namespace mlsrk {
@@ -48,6 +50,7 @@ enum Pass : int {
   kStress,
   kMomentum,
   kBoundary,
+  kPhaseField,
   kDeformation,
   kPlasticity,
   kAdvection,
@@ -56,7 +59,7 @@ enum Pass : int {
 };
 inline const char* pass_name(int p) {
   static const char* names[kPassCount] = {"neighbors", "volume", "correction", "stress",
-                                          "momentum",  "boundary", "deformation",
+                                          "momentum",  "boundary", "phase_field", "deformation",
                                           "plasticity", "advection", "check"};
   return names[p];
 }
@@ -72,6 +75,15 @@ class Solver {
                      const std::vector<Concentration>& c = {});
   int add_collider(const Collider<Dim>& c);
   void set_walls(bool enabled, Contact contact, double friction);
+  // Cahn–Hilliard evolution of the concentrations of every particle (phase_field.hpp).
+  void set_phase_field(const PhaseFieldParams& p);
+  const PhaseFieldParams& phase_field_params() const { return phase_params_; }
+  PhaseField<Dim>& phase_field() { return phase_; }
+  // Rebuilds neighbors and corrections for the current positions and returns the discrete
+  // free energy E_h / the totals Σ_i w_i c_i / the forward-Euler phase-field limit.
+  double phase_field_energy();
+  Concentration phase_field_total();
+  double phase_field_dt();
 
   // Largest stable step for the current state (CFL, viscosity, gravity, user maximum).
   double stable_dt() const;
@@ -120,6 +132,10 @@ class Solver {
   // 6. velocity gradient, interpolated velocity, F update; F_r from c, return mapping
   void deformation_pass(double dt);
   void plasticity_pass(double dt);
+  // 4–5. chemical potential and concentration update (phase field only)
+  void phase_field_pass(double dt);
+  PhaseFieldContext<Dim> phase_context() const;
+  void prepare_neighborhoods();  // passes 1 (neighbors, volumes, correction) alone
   // Parameters of particle i (mixed from its concentrations for a mixture).
   MaterialParams particle_params(Index i) const;
   // 7. position update and velocity blending
@@ -156,6 +172,8 @@ class Solver {
   CorrectionCache<Dim> cache_;
   std::vector<Vec<Dim>> force_, wall_force_, uh_, shift_;
   std::vector<double> lumped_, pressure_;
+  PhaseFieldParams phase_params_;
+  PhaseField<Dim> phase_;
 
   double time_ = 0.0, last_dt_ = 0.0;
   Index steps_ = 0;

@@ -83,6 +83,30 @@ void bind_solver_dim(py::module_& m, const char* name) {
            py::arg("positions"), py::arg("volumes"), py::arg("velocities"), py::arg("material"),
            py::arg("kinematic") = false, py::arg("concentrations") = py::none())
       .def("add_collider", &S::add_collider, py::arg("collider"))
+      .def("set_phase_field", &S::set_phase_field, py::arg("params"))
+      .def_property_readonly("phase_field_params", &S::phase_field_params)
+      .def("phase_field_energy", [](S& s) {
+             py::gil_scoped_release release;
+             return s.phase_field_energy();
+           })
+      .def("phase_field_total", [](S& s) {
+             Concentration t;
+             {
+               py::gil_scoped_release release;
+               t = s.phase_field_total();
+             }
+             return std::vector<double>(t.data(), t.data() + kMaxPhases);
+           })
+      .def("phase_field_dt", [](S& s) {
+             py::gil_scoped_release release;
+             return s.phase_field_dt();
+           })
+      .def_property("phase_field_laplacian_radius",
+                    [](S& s) { return s.phase_field().laplacian_radius(); },
+                    [](S& s, double v) { s.phase_field().set_laplacian_radius(v); })
+      .def_property_readonly("phase_field_evaluations", [](S& s) { return s.phase_field().last_evaluations(); })
+      .def_property_readonly("phase_field_clipped", [](S& s) { return s.phase_field().clipped_amount(); })
+      .def_property_readonly("phase_field_clipped_count", [](S& s) { return s.phase_field().clipped_count(); })
       .def("set_walls", &S::set_walls, py::arg("enabled"), py::arg("contact"), py::arg("friction"))
       .def("stable_dt", &S::stable_dt)
       .def("step", [](S& s, double dt) {
@@ -218,6 +242,30 @@ void bind_solver(py::module_& m) {
       .def_readwrite("contact_distance", &SolverParams::contact_distance)
       .def_readwrite("reorder_interval", &SolverParams::reorder_interval)
       .def_readwrite("shifting", &SolverParams::shifting);
+
+  py::enum_<FreeEnergy>(m, "FreeEnergy")
+      .value("DoubleWell", FreeEnergy::DoubleWell)
+      .value("Quadratic", FreeEnergy::Quadratic);
+  py::enum_<Mobility>(m, "Mobility")
+      .value("Constant", Mobility::Constant)
+      .value("Degenerate", Mobility::Degenerate);
+  py::enum_<PhaseIntegrator>(m, "PhaseIntegrator")
+      .value("Euler", PhaseIntegrator::Euler)
+      .value("Rkl2", PhaseIntegrator::Rkl2);
+  py::class_<PhaseFieldParams>(m, "PhaseFieldParams")
+      .def(py::init<>())
+      .def_readwrite("enabled", &PhaseFieldParams::enabled)
+      .def_readwrite("phases", &PhaseFieldParams::phases)
+      .def_readwrite("kappa", &PhaseFieldParams::kappa)
+      .def_readwrite("barrier", &PhaseFieldParams::barrier)
+      .def_readwrite("mobility", &PhaseFieldParams::mobility)
+      .def_readwrite("mobility_floor", &PhaseFieldParams::mobility_floor)
+      .def_readwrite("free_energy", &PhaseFieldParams::free_energy)
+      .def_readwrite("mobility_model", &PhaseFieldParams::mobility_model)
+      .def_readwrite("integrator", &PhaseFieldParams::integrator)
+      .def_readwrite("stabilization", &PhaseFieldParams::stabilization)
+      .def_readwrite("safety", &PhaseFieldParams::safety)
+      .def_readwrite("weight_floor", &PhaseFieldParams::weight_floor);
 
   bind_solver_dim<2>(m, "Solver2d");
   bind_solver_dim<3>(m, "Solver3d");
