@@ -107,7 +107,7 @@ void PhaseField<Dim>::interpolation_transposed(const PhaseFieldContext<Dim>& ctx
 template <int Dim>
 void PhaseField<Dim>::add_stabilization(const PhaseFieldParams& p, const PhaseFieldContext<Dim>& ctx,
                                         const std::vector<Concentration>& c,
-                                        std::vector<Concentration>& out) {
+                                        std::vector<Concentration>& out, const double* weight) {
   // Nodal integration sees no gradient in a mode that is even about every particle (the
   // zigzag c = (−1)^i: ∇c(x_i) = 0), so the gradient energy alone lets interfaces sharpen
   // onto the lattice (measured: the 1D profile error grew from 0.019 to 0.060 between
@@ -115,12 +115,15 @@ void PhaseField<Dim>::add_stabilization(const PhaseFieldParams& p, const PhaseFi
   // with c^h the MLS interpolant, charges such modes and is O(a²) for smooth c.
   // Its gradient ∂E_s/∂c_l = (σκ/a²)(r_l − Σ_i N_l(x_i) r_i), r_i = w_i (c_i − c^h(x_i)), is
   // added to out (in units of the κ term; gradient() must have filled interp_ from c).
+  // With `weight` (the mobility L_i), r_i = L_i w_i (c_i − c^h): the same penalty on the
+  // flux operator, whose zigzag mode is equally invisible (a step diffused pairwise,
+  // measured, without it).
   const double stab = p.stabilization * ctx.inv_a * ctx.inv_a;
   if (!(stab > 0.0)) return;
   const Index n = ctx.n;
   resid_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static)
-  for (Index i = 0; i < n; ++i) resid_[i] = w_[i] * (c[i] - interp_[i]);
+  for (Index i = 0; i < n; ++i) resid_[i] = (weight ? weight[i] : 1.0) * w_[i] * (c[i] - interp_[i]);
   interpolation_transposed(ctx, resid_, back_);
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) out[i] += stab * (resid_[i] - back_[i]);
@@ -148,11 +151,16 @@ void PhaseField<Dim>::rate(const PhaseFieldParams& p, const PhaseFieldContext<Di
     mean /= K;
     for (int k = 0; k < K; ++k) mu_[i][k] -= mean;  // β: keeps Σ_k ∂c_k/∂t = 0
   }
-  // w_i ∂c_ik/∂t = −Σ_j V_j L_j ∇N_i(x_j)·∇μ_k(x_j)
+  // w_i ∂c_ik/∂t = −Σ_j V_j L_j ∇N_i(x_j)·∇μ_k(x_j) − (σ/a²)(stabilization of μ)
   gradient(ctx, mu_, K);
+  mobility_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n; ++j) flux_[j] = (ctx.V[j] * mobility_of(p, c[j])) * grad_[j];
+  for (Index j = 0; j < n; ++j) {
+    mobility_[j] = mobility_of(p, c[j]);
+    flux_[j] = (ctx.V[j] * mobility_[j]) * grad_[j];
+  }
   divergence(ctx, flux_, K, out);
+  add_stabilization(p, ctx, mu_, out, mobility_.data());
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) out[i] *= -1.0 / w_[i];
 }

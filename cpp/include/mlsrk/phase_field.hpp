@@ -9,6 +9,7 @@
 // Galerkin weak form with nodal integration, test and trial functions N_i (see the .cpp):
 //   w_i μ_ik = w_i f'(c_ik) + κ Σ_j V_j ∇N_i(x_j)·∇c_k(x_j)
 //   w_i ∂c_ik/∂t = − Σ_j V_j L_j ∇N_i(x_j)·∇μ_k(x_j),    ∇q(x_j) = Σ_l q_l ∇N_l(x_j)
+// (both operators with a consistent O(a²) penalty on the zigzag mode, see the .cpp)
 // with the lumped weight w_i = Σ_j N_i(x_j) V_j (floored like the lumped mass). Decision:
 // DESIGN.md writes the f' term as Σ_j N_i(x_j) f'(c_j) V_j; we lump it to w_i f'(c_i),
 // which makes μ_i exactly ∂E_h/∂c_i / w_i of the discrete free energy
@@ -145,10 +146,11 @@ class PhaseField {
   void interpolation_transposed(const PhaseFieldContext<Dim>& ctx, const std::vector<Concentration>& vals,
                                 std::vector<Concentration>& out);
   void add_stabilization(const PhaseFieldParams& p, const PhaseFieldContext<Dim>& ctx,
-                         const std::vector<Concentration>& c, std::vector<Concentration>& out);
+                         const std::vector<Concentration>& c, std::vector<Concentration>& out,
+                         const double* weight = nullptr);
   void clip(std::vector<Concentration>& c, int K);
 
-  std::vector<double> w_;
+  std::vector<double> w_, mobility_;
   std::vector<Concentration> qw_, interp_, resid_, back_, wtmp_, mu_, rate0_, rate1_, y0_, y1_, y2_, rows_out_;
   std::vector<PhaseGrad<Dim>> grad_, flux_;
   double lambda_p_ = 0.0;
