@@ -47,15 +47,14 @@ void gather_transposed(const PhaseFieldContext<Dim>& ctx, std::vector<Concentrat
 }  // namespace
 
 template <int Dim>
-void PhaseField<Dim>::weights(const PhaseFieldParams& p, const PhaseFieldContext<Dim>& ctx) {
-  // w_i = Σ_j N_i(x_j) V_j, floored like the lumped mass (thin neighborhoods).
-  const double* V = ctx.V;
-  gather_transposed<Dim>(ctx, rows_out_, wtmp_, [V](Index j, double N, const Vec<Dim>&, Concentration& acc) {
-    acc[0] += N * V[j];
-  });
-  w_.resize(static_cast<size_t>(ctx.n));
-#pragma omp parallel for schedule(static)
-  for (Index i = 0; i < ctx.n; ++i) w_[i] = std::max(wtmp_[i][0], p.weight_floor * ctx.V[i]);
+void PhaseField<Dim>::weights(const PhaseFieldParams& /*p*/, const PhaseFieldContext<Dim>& ctx) {
+  // w_i = V0_i, the particle's rest volume, in place of the row sum Σ_j N_i(x_j) V_j of
+  // DESIGN.md (equal on a uniform set, ≈ V_i = J V0_i in general): a constant weight makes
+  // Σ_i V0_i c_ik, the amount of each phase, exact to round-off while particles move and
+  // compress. With the row sum it conserved only between two moves: measured, a sand
+  // block beside water (the README example) lost 2.5 % of its water phase by t = 0.2 s as
+  // the weights followed compression and dilation.
+  w_.assign(ctx.V0, ctx.V0 + ctx.n);
 }
 
 template <int Dim>

@@ -116,6 +116,7 @@ PhaseFieldContext<Dim> Solver<Dim>::phase_context() const {
   ctx.total = p_.size() + ghosts_.size();
   ctx.x = wx_.data();
   ctx.V = wV_.data();
+  ctx.V0 = p_.V0.data();
   ctx.ghost_source = ghosts_.source.data();
   ctx.neighbors = &neighbors_;
   ctx.cache = &cache_;

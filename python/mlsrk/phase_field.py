@@ -35,8 +35,8 @@ class PhaseField:
     the lattice). safety: fraction in (0, 1] of the estimated forward-Euler limit used.
 
     Every particle takes part: concentrations move through particles of any material
-    (only Mixture materials read them). Σ_i w_i c_i (w_i the lumped particle weight) is
-    conserved to round-off; c is kept in [0, 1] by a clip whose moved amount is given back
+    (only Mixture materials read them). Σ_i V0_i c_i (V0_i the rest volume) is
+    conserved to round-off, also while particles move; c is kept in [0, 1] by a clip whose moved amount is given back
     where the phases mix (sim.phase_field_stats()["clipped"])."""
 
     kappa: float

@@ -284,7 +284,8 @@ class Simulation:
         return self._solver.phase_field_energy()
 
     def phase_field_totals(self) -> np.ndarray:
-        """(k,) Σ_i w_i c_ik, the amounts of each phase (m^d) the phase field conserves."""
+        """(k,) Σ_i V0_i c_ik, the amounts of each phase (m^d, rest volume) the phase field
+        conserves."""
         self._require_phase_field()
         return np.array(self._solver.phase_field_total()[:self._phase_count()])
 

@@ -10,7 +10,8 @@
 //   w_i μ_ik = w_i f'(c_ik) + κ Σ_j V_j ∇N_i(x_j)·∇c_k(x_j)
 //   w_i ∂c_ik/∂t = − Σ_j V_j L_j ∇N_i(x_j)·∇μ_k(x_j),    ∇q(x_j) = Σ_l q_l ∇N_l(x_j)
 // (both operators with a consistent O(a²) penalty on the zigzag mode, see the .cpp)
-// with the lumped weight w_i = Σ_j N_i(x_j) V_j (floored like the lumped mass). Decision:
+// with the weight w_i = V0_i (the rest volume; see weights() for why not the row sum
+// Σ_j N_i(x_j) V_j). Decision:
 // DESIGN.md writes the f' term as Σ_j N_i(x_j) f'(c_j) V_j; we lump it to w_i f'(c_i),
 // which makes μ_i exactly ∂E_h/∂c_i / w_i of the discrete free energy
 //   E_h = Σ_i w_i Σ_k f(c_ik) + (κ/2) Σ_j V_j Σ_k |∇c_k(x_j)|²  (+ a zigzag penalty, .cpp),
@@ -62,7 +63,6 @@ struct PhaseFieldParams {
   // add_stabilization in the .cpp); 0 is the plain nodal-integration energy.
   double stabilization = 1.0;
   double safety = 0.45;              // fraction of the forward-Euler limit 2/λ_max used
-  double weight_floor = 0.5;         // w_i ≥ weight_floor · V_i (thin neighborhoods)
 };
 
 // Free-energy density and derivatives per phase (A = barrier).
@@ -100,6 +100,7 @@ struct PhaseFieldContext {
   Index n = 0, rows = 0, total = 0;
   const Vec<Dim>* x = nullptr;        // work positions [0, total)
   const double* V = nullptr;          // work volumes [0, total)
+  const double* V0 = nullptr;         // rest volumes [0, n)
   const Index* ghost_source = nullptr;
   const NeighborList* neighbors = nullptr;
   const CorrectionCache<Dim>* cache = nullptr;
@@ -124,7 +125,7 @@ class PhaseField {
   double laplacian_radius() const { return lambda_p_; }
   void set_laplacian_radius(double v) { lambda_p_ = v; }  // checkpoints
   int last_evaluations() const { return last_evaluations_; }
-  // Discrete free energy E_h (J per unit depth in 2D) and Σ_i w_i c_i per phase.
+  // Discrete free energy E_h (J per unit depth in 2D) and Σ_i V0_i c_i per phase.
   double energy(const PhaseFieldParams& p, const PhaseFieldContext<Dim>& ctx,
                 const std::vector<Concentration>& c);
   Concentration total(const PhaseFieldParams& p, const PhaseFieldContext<Dim>& ctx, const std::vector<Concentration>& c);
@@ -151,7 +152,7 @@ class PhaseField {
   void clip(std::vector<Concentration>& c, int K);
 
   std::vector<double> w_, mobility_;
-  std::vector<Concentration> qw_, interp_, resid_, back_, wtmp_, mu_, rate0_, rate1_, y0_, y1_, y2_, rows_out_;
+  std::vector<Concentration> qw_, interp_, resid_, back_, mu_, rate0_, rate1_, y0_, y1_, y2_, rows_out_;
   std::vector<PhaseGrad<Dim>> grad_, flux_;
   double lambda_p_ = 0.0;
   int last_evaluations_ = 0;

@@ -264,8 +264,7 @@ void bind_solver(py::module_& m) {
       .def_readwrite("mobility_model", &PhaseFieldParams::mobility_model)
       .def_readwrite("integrator", &PhaseFieldParams::integrator)
       .def_readwrite("stabilization", &PhaseFieldParams::stabilization)
-      .def_readwrite("safety", &PhaseFieldParams::safety)
-      .def_readwrite("weight_floor", &PhaseFieldParams::weight_floor);
+      .def_readwrite("safety", &PhaseFieldParams::safety);
 
   bind_solver_dim<2>(m, "Solver2d");
   bind_solver_dim<3>(m, "Solver3d");
