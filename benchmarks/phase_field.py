@@ -87,7 +87,8 @@ def case_profile(quick):
 
 
 def case_steps(quick):
-    nx, until = (48, 0.1) if quick else (64, 0.2)
+    # Compared during the relaxation (t = 0.05 of ~0.2 s), not at equilibrium.
+    nx, until = (48, 0.05) if quick else (64, 0.05)
     ref_sim, _ = strip(nx, "euler")
     ref_wall, ref_ev, _ = run_strip(ref_sim, 2.5e-4, until)  # fine explicit reference
     ref = ref_sim.concentrations[np.argsort(ref_sim.ids), 0].copy()
@@ -115,8 +116,8 @@ def case_steps(quick):
 
 def case_spinodal(quick):
     # Domains must stay well below the box (1 m) for the coarsening law to show.
-    nx, until, kappa = (64, 0.05, 8e-4) if quick else (128, 0.5, 2.5e-4)
-    dx = 1.0 / nx  # ℓ = √(2κ/A): 0.040 m = 2.6 Δx (quick), 0.022 m = 2.9 Δx
+    nx, until, kappa = (64, 0.05, 8e-4) if quick else (192, 0.5, 1.1e-4)
+    dx = 1.0 / nx  # ℓ = √(2κ/A): 0.040 m = 2.6 Δx (quick), 0.015 m = 2.8 Δx
     pf = mlsrk.PhaseField(kappa=kappa, mobility=MOB, barrier=A, mobility_model="constant")
     sim = mlsrk.Simulation(2, dx, ((0, 0), (1, 1)), periodic=(True, True), gravity=(0, 0),
                            phase_field=pf, threads=2)

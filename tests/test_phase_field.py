@@ -163,12 +163,17 @@ def test_concentration_weakens_a_dissolving_solid():
     sim.add(mlsrk.Box((0.0, 0.0), (0.6, 0.2)), mix,
             concentration=lambda x: np.where(x[:, :1] < 0.3, [1.0, 0.0], [0.0, 1.0]))
     sim.set_hydrostatic()
+    totals0 = sim.phase_field_totals()
     sim.advance(0.05)
     c_fluid = sim.concentrations[:, 1]
     x = sim.positions[:, 0]
     near = (x > 0.22) & (x < 0.3)
     assert c_fluid[near].mean() > 0.05, c_fluid[near].mean()  # the fluid soaked in
     assert c_fluid[x < 0.1].max() < c_fluid[near].mean()      # from the interface, not everywhere
+    # The phase amounts Σ V0 c are exact while the particles move and compress.
+    np.testing.assert_allclose(sim.phase_field_totals(), totals0, rtol=1e-12)
+    np.testing.assert_allclose((sim.rest_volumes[:, None] * sim.concentrations).sum(0), totals0, rtol=1e-12)
+    assert np.abs(sim.velocities).max() > 1e-3  # they did move
     phi_wet = np.degrees(mix.params([1 - c_fluid[near].mean(), c_fluid[near].mean()]).friction_angle)
     assert phi_wet < 35.0 * (1 - 0.9 * c_fluid[near].mean())
 

@@ -260,7 +260,8 @@ int PhaseField<Dim>::advance(const PhaseFieldParams& p, const PhaseFieldContext<
   weights(p, ctx);
   const double dt_euler = euler_dt(p);
   int evaluations = 0;
-  if (p.integrator == PhaseIntegrator::Euler) {
+  // A step already below the explicit limit needs one Euler evaluation, not two RKL2 stages.
+  if (p.integrator == PhaseIntegrator::Euler || dt <= dt_euler) {
     const int sub = std::max(1, static_cast<int>(std::ceil(dt / dt_euler * (1.0 - 1e-12))));
     const double h = dt / sub;
     for (int k = 0; k < sub; ++k) {

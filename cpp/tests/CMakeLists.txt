@@ -6,6 +6,7 @@ set(MLSRK_CPP_TESTS
   test_threads
   test_svd
   test_return_mapping
+  test_phase_field
 )
 foreach(name IN LISTS MLSRK_CPP_TESTS)
   add_executable(${name} ${name}.cpp check.hpp)
