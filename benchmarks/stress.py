@@ -514,20 +514,20 @@ def main(argv=None):
                     recs.append(run_jitter(body, dim, dx, jitter, cluster, until))
         print_table("1. jittered / clustered particles (resting bodies)", add(recs),
                     [("volume drift", "error"), ("E gain/MgH", "energy_gain_over_MgH"),
-                     ("max |u|/sqrt(gH)", "max_speed_over_sqrt_gH")])
+                     ("max ‖u‖/sqrt(gH)", "max_speed_over_sqrt_gH")])
 
     if "collision" in cases:
         recs = [run_collision(f, 2, 0.01 if q else 0.005) for f in (0.05, 0.1, 0.2, 0.3, 0.5, 1.0)]
         if not q:
             recs += [run_collision(f, 3, 0.0125, transits=4) for f in (0.1, 0.5)]
         print_table("2. colliding Neo-Hookean disks (c = %.2f m/s)" % RUBBER.sound_speed, add(recs),
-                    [("|dP|/(Mv)", "error"), ("max E/E0", "max_energy_over_E0"), ("min J", "min_J")])
+                    [("‖dP‖/(Mv)", "error"), ("max E/E0", "max_energy_over_E0"), ("min J", "min_J")])
 
     if "stiffness" in cases:
         recs = [run_stiffness(top, 0.01 if q else 0.005, 0.05 if q else 0.2) for top in (True, False)]
         print_table("3. stiffness ratio 1e4 between two blocks in contact", add(recs),
                     [("shortening/est", "error"), ("est (m)", "static_estimate_m"),
-                     ("E gain/MgH", "energy_gain_over_MgH"), ("max stiff |F-I|", "max_stiff_strain"),
+                     ("E gain/MgH", "energy_gain_over_MgH"), ("max stiff ‖F-I‖", "max_stiff_strain"),
                      ("min J soft", "min_J_soft")])
 
     if "rest_column" in cases:
@@ -535,8 +535,8 @@ def main(argv=None):
         recs = [run_rest("water", 10 if q else 20, steps), run_rest("rubber", 10 if q else 20, steps)]
         print_table(f"4. resting bodies for {steps} steps", add(recs),
                     [("drift (dx)", "error"), ("volume drift", "volume_drift"),
-                     ("E gain/MgH", "energy_gain_over_MgH"), ("|u| first 10%", "max_speed_first_tenth"),
-                     ("|u| last 10%", "max_speed_last_tenth")])
+                     ("E gain/MgH", "energy_gain_over_MgH"), ("‖u‖ first 10%", "max_speed_first_tenth"),
+                     ("‖u‖ last 10%", "max_speed_last_tenth")])
 
     if "cfl_sweep" in cases:
         recs = []
@@ -581,7 +581,7 @@ def main(argv=None):
             recs += run_far(dim, until)
         print_table("6. a lone particle far from the others (rubber block on a floor plane)", add(recs),
                     [("lone err (dx)", "error"), ("block dev (dx)", "block_deviation_spacings"),
-                     ("lone |u|", "lone_speed"), ("s/step ratio", "step_time_ratio")])
+                     ("lone ‖u‖", "lone_speed"), ("s/step ratio", "step_time_ratio")])
 
     silent = [r for r in records if r["silent_nan"]]
     unclear = [r for r in records if r["clear_error"] is False]
