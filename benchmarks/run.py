@@ -35,15 +35,21 @@ PEERS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "peers")
 
 # code name -> (driver, method passed to it, default resolutions per case)
 CODES = {
-    "mlsrk": ("mlsrk_self.py", None, {"dam_break_2d": [10, 20, 40], "taylor_green_2d": [20, 40]}),
-    "taichi_mpm": ("taichi_mpm.py", None, {"dam_break_2d": [10, 20, 40, 80]}),
-    "splishsplash_wcsph": ("splishsplash.py", "wcsph", {"dam_break_2d": [10, 20, 40]}),
-    "splishsplash_dfsph": ("splishsplash.py", "dfsph", {"dam_break_2d": [10, 20, 40]}),
+    "mlsrk": ("mlsrk_self.py", None, {"dam_break_2d": [10, 20, 40], "taylor_green_2d": [16, 32, 48],
+                                      "oscillating_plate_2d": [3, 5, 7], "dam_break_3d": [6, 10, 14]}),
+    "taichi_mpm": ("taichi_mpm.py", None, {"dam_break_2d": [10, 20, 40, 80], "dam_break_3d": [6, 10, 14, 20]}),
+    "splishsplash_wcsph": ("splishsplash.py", "wcsph", {"dam_break_2d": [10, 20, 40], "dam_break_3d": [6, 10, 14]}),
+    "splishsplash_dfsph": ("splishsplash.py", "dfsph", {"dam_break_2d": [10, 20, 40], "dam_break_3d": [6, 10, 14]}),
     "pysph_wcsph": ("pysph_sph.py", "wcsph", {"dam_break_2d": [10, 20, 40]}),
-    "pysph_edac": ("pysph_sph.py", "edac", {"taylor_green_2d": [25, 50]}),
+    "pysph_edac": ("pysph_sph.py", "edac", {"taylor_green_2d": [20, 35, 50]}),
+    "pysph_tvf": ("pysph_sph.py", "tvf", {"taylor_green_2d": [20, 35]}),
+    "pysph_solid": ("pysph_sph.py", "solid", {"oscillating_plate_2d": [3, 5, 7]}),
 }
 DEFAULT_CODES = {"dam_break_2d": "mlsrk,taichi_mpm,splishsplash_wcsph,splishsplash_dfsph,pysph_wcsph",
-                 "taylor_green_2d": "mlsrk,pysph_edac"}
+                 "taylor_green_2d": "mlsrk,pysph_edac,pysph_tvf",
+                 "oscillating_plate_2d": "mlsrk,pysph_solid",
+                 "dam_break_3d": "mlsrk,taichi_mpm,splishsplash_dfsph"}
+CASE_NAMES = list(DEFAULT_CODES)
 MISSING = 3
 
 
@@ -64,6 +70,8 @@ def series_label(r: dict) -> str:
     opts = r.get("options") or {}
     if opts:
         lab += " " + " ".join(f"{k}={v}" for k, v in sorted(opts.items()))
+    if r.get("threads", 1) != 1:
+        lab += f" threads={r['threads']}"
     return lab
 
 
@@ -127,7 +135,11 @@ def plot(case: str, records: list, path: str, rev: str) -> None:
     series = {}
     for r in ok:
         series.setdefault(series_label(r), []).append(r)
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.6))
+    consensus = case.startswith("dam_break") and any("error_consensus" in r for r in ok)
+    if consensus:
+        fig, (ax1, ax3, ax2) = plt.subplots(1, 3, figsize=(17, 4.8))
+    else:
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.6))
     markers = itertools.cycle("os^Dv<>p*h")
     for lab, rs in sorted(series.items()):
         rs.sort(key=lambda r: r["resolution"])
@@ -136,14 +148,33 @@ def plot(case: str, records: list, path: str, rev: str) -> None:
         for r in rs:
             ax1.annotate(str(r["resolution"]), (r["wall_seconds"], r["error"]), fontsize=7,
                          textcoords="offset points", xytext=(3, 3))
+        if consensus:
+            rc = [r for r in rs if "error_consensus" in r]
+            ax3.loglog([r["wall_seconds"] for r in rc], [r["error_consensus"] for r in rc], m + "-",
+                       color=line.get_color(), label=lab)
+            for r in rc:
+                ax3.annotate(str(r["resolution"]), (r["wall_seconds"], r["error_consensus"]), fontsize=7,
+                             textcoords="offset points", xytext=(3, 3))
         if "T" in rs[-1] and case.startswith("dam_break"):
             ax2.plot(rs[-1]["T"], rs[-1]["Z"], lw=1, color=line.get_color(),
                      label=f"{lab}, N={rs[-1]['resolution']}")
+        elif "tip_y" in rs[-1]:
+            ax2.plot(rs[-1]["t"], rs[-1]["tip_y"], lw=1, color=line.get_color(),
+                     label=f"{lab}, n={rs[-1]['resolution']}, T={rs[-1]['period']:.4f} s")
+        elif not case.startswith("dam_break"):
+            ax2.loglog([r["particles"] for r in rs], [r["error"] for r in rs], m + "-",
+                       color=line.get_color(), label=lab)
     ax1.set_xlabel("wall time, simulation loop (s)")
     ax1.set_ylabel(ok[0]["error_metric"] if ok else "error")
     ax1.grid(True, which="both", alpha=.3)
     ax1.legend(fontsize=7)
     ax1.set_title("error against wall time (labels: resolution N)", fontsize=9)
+    if consensus:
+        ax3.set_xlabel("wall time, simulation loop (s)")
+        ax3.set_ylabel("rms(Z - Z_consensus), 0<T<=3")
+        ax3.grid(True, which="both", alpha=.3)
+        ax3.legend(fontsize=7)
+        ax3.set_title("distance to the median finest front of the other codes", fontsize=9)
     if case.startswith("dam_break") and ok:
         ax2.plot(ok[0]["T_ref"], ok[0]["Z_ref"], "ks", ms=4, label="Martin & Moyce 1952")
         ax2.set_xlabel("T = t sqrt(2g/a)")
@@ -151,11 +182,39 @@ def plot(case: str, records: list, path: str, rev: str) -> None:
         ax2.legend(fontsize=7)
         ax2.grid(alpha=.3)
         ax2.set_title("front, finest run of each code", fontsize=9)
+    elif case.startswith("oscillating_plate") and ok:
+        ax2.set_xlabel("t (s)")
+        ax2.set_ylabel("tip displacement y (m)")
+        ax2.legend(fontsize=7)
+        ax2.grid(alpha=.3)
+        ax2.set_title("tip, finest run of each code", fontsize=9)
+    elif ok:
+        ax2.set_xlabel("particles")
+        ax2.set_ylabel(ok[0]["error_metric"])
+        ax2.legend(fontsize=7)
+        ax2.grid(True, which="both", alpha=.3)
+        ax2.set_title("error against particle count", fontsize=9)
     threads = sorted({r["threads"] for r in ok})
     fig.suptitle(f"{case}: threads {threads}, commit {rev}", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+EXTRA = {  # case -> (column header, value of a record)
+    "dam_break": ("Z(T=3) / consensus error",
+                  lambda r: (f"{r['Z'][-1]:.2f}" if "Z" in r else "") +
+                  (f" / {r['error_consensus']:.3f}" if "error_consensus" in r else "")),
+    "taylor_green": ("L∞", lambda r: f"{r['linf_error']:.3f}" if "linf_error" in r else ""),
+    "oscillating_plate": ("period s", lambda r: f"{r['period']:.4f}" if "period" in r else ""),
+}
+
+
+def extra_column(case: str):
+    for k, v in EXTRA.items():
+        if case.startswith(k):
+            return v
+    return ("", lambda r: "")
 
 
 def table(records: list) -> str:
@@ -166,18 +225,17 @@ def table(records: list) -> str:
     out = []
     for lab in sorted(series):
         rs = sorted(series[lab], key=lambda r: r["resolution"])
+        head, val = extra_column(rs[0]["case"])
         out += [f"**{lab}** ({rs[0].get('method', '')}, {rs[0].get('version', '')})", "",
-                "| N | particles | steps | mean dt (s) | wall s | µs/particle-step | error | Z(T=3) | load avg | status |" if rs[0]["case"].startswith("dam_break") else
-                "| N | particles | steps | mean dt (s) | wall s | µs/particle-step | error | | load avg | status |",
+                f"| N | particles | steps | mean dt (s) | wall s | µs/particle-step | error | {head} | load avg | status |",
                 "|---|---|---|---|---|---|---|---|---|---|"]
         for r in rs:
             la = r.get("loadavg_start", [float("nan")])[0]
             if r.get("status") in ("ok", "diverged", "particles_escaped"):
                 us = 1e6 * r["wall_seconds"] / (r["particles"] * r["steps"])
-                zend = f"{r['Z'][-1]:.2f}" if "Z" in r else ""
                 dt = r.get("dt", float("nan")) / r.get("scale", 1.0) ** 0.5  # in the case's units
                 out.append(f"| {r['resolution']} | {r['particles']} | {r['steps']} | {dt:.2e} | "
-                           f"{r['wall_seconds']:.2f} | {us:.2f} | {r['error']:.3f} | {zend} | {la:.1f} | {r['status']} |")
+                           f"{r['wall_seconds']:.2f} | {us:.2f} | {r['error']:.3f} | {val(r)} | {la:.1f} | {r['status']} |")
             else:
                 out.append(f"| {r['resolution']} | | | | | | | | {la:.1f} | {r.get('status')} |")
         out.append("")
@@ -186,7 +244,7 @@ def table(records: list) -> str:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("case", choices=["dam_break_2d", "taylor_green_2d"])
+    ap.add_argument("case", choices=CASE_NAMES)
     ap.add_argument("--codes", default=None, help="comma list; default: every code with this case")
     ap.add_argument("--resolutions", default=None,
                     help="comma list of N for every code; default: each code's own list")
@@ -248,6 +306,10 @@ def main(argv=None):
     records = [r for r in old if key(r) not in keys] + new
     with open(jpath, "w") as f:
         json.dump({"case": args.case, "machine": machine(), "records": records}, f, indent=1)
+    if args.case.startswith("dam_break"):
+        from compare import consensus_errors
+        # derived, after the JSON is written: recomputed from the stored fronts every time
+        consensus_errors(records)
     plot(args.case, records, ppath, rev)
     print(table(records))
     print("wrote", jpath, "and", ppath)

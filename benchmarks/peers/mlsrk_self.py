@@ -28,18 +28,45 @@ def main(argv=None):
         rec.update({k: r[k] for k in ("particles", "steps", "threads", "wall_seconds", "timings")})
         rec["dt"] = case.t_end_T * case.t_scale() / r["steps"]
     elif args.case == "taylor_green_2d":
-        if not hasattr(validation, "taylor_green"):
-            missing("mlsrk.validation.taylor_green is not in this checkout")
-        r = validation.taylor_green(args.resolution, threads=args.threads, **args.options)
-        rec = dict(r)
-        rec["dt"] = r.get("dt", r.get("t_end", 1.0) / max(r["steps"], 1))
+        case = CASES[args.case]
+        r = validation.taylor_green(args.resolution, t_end=case.t_end, re=case.re, threads=args.threads,
+                                    **args.options)
+        # error: mlsrk's own L1 at t_end = 1 (the formula of _case.TaylorGreen2D.error)
+        rec = {k: r[k] for k in ("particles", "steps", "threads", "wall_seconds", "timings", "error",
+                                 "linf_error", "error_metric", "max_speed_ratio_t_end",
+                                 "kinetic_energy_ratio_t_end", "decay_rate", "decay_rate_exact",
+                                 "diverged", "settings")}
+        rec["error_metric"] = "L1 |u - u_exact| / max|u_exact| at t=1 (Re=100)"
+        rec["t_end"] = case.t_end
+        rec["dt"] = case.t_end / max(r["steps"], 1)
+        rec["wall_scope"] = ("stable_dt + step loop, + sampling errors and energies every 0.1 s; "
+                             "excludes construction, seeding and the initial pressure")
+    elif args.case == "oscillating_plate_2d":
+        case = CASES[args.case]
+        r = validation.oscillating_plate(args.resolution, v_f=case.v_f, t_end=case.t_end,
+                                         sample_interval=case.sample_interval, threads=args.threads,
+                                         **args.options)
+        rec = case.error(r["t"], r["tip_y"])  # same measure as the peers (identical to r["period"])
+        rec.update({k: r[k] for k in ("particles", "steps", "threads", "wall_seconds", "timings",
+                                      "energy_ratio", "settings")})
+        rec["period_mlsrk_validation"] = r["period"]
+        rec["wall_scope"] = ("Simulation.advance calls + reading the tip and det F every 2 ms; "
+                             "excludes construction and seeding")
+        rec["t_end"] = case.t_end
+        rec["dt"] = case.t_end / max(r["steps"], 1)
+    elif args.case == "dam_break_3d":
+        case = CASES[args.case]
+        r = validation.dam_break(3, args.resolution, a=case.a, threads=args.threads, **args.options)
+        rec = case.error(r["T"], r["Z"])
+        rec.update({k: r[k] for k in ("particles", "steps", "threads", "wall_seconds", "timings")})
+        rec["dt"] = case.t_end_T * case.t_scale() / r["steps"]
     else:
         missing(f"mlsrk has no case {args.case}")
-    rec.update({"case": args.case, "code": "mlsrk", "method": "MLSRK", "dim": 2,
+    rec.update({"case": args.case, "code": "mlsrk", "method": "MLSRK", "dim": 3 if args.case.endswith("3d") else 2,
                 "resolution": args.resolution, "options": args.options,
-                "wall_scope": "Simulation.advance calls only (+ reading positions at output "
-                              "times); excludes construction, particle seeding, hydrostatic init",
                 "version": getattr(mlsrk, "__version__", "unknown")})
+    rec.setdefault("wall_scope", "Simulation.advance calls only (+ reading positions at output "
+                                 "times); excludes construction, particle seeding, hydrostatic init")
     emit(rec)
 
 

@@ -9,9 +9,14 @@ fluid), c0 = 10√(2g·2a) (the example's own rule), h = 1.3Δx. Two things diff
 example as shipped: particle mass and h follow the chosen Δx (the example sets them from
 its default dx = 0.03 whatever --dx is), and the geometry is ours.
 
-taylor_green_2d: pysph.examples.taylor_green (Re = 100, t = 1) with --scheme edac; the
-error is PySPH's own L1 error of the velocity magnitude at t = 1, relative to the
-exact decay.
+taylor_green_2d: pysph.examples.taylor_green as shipped (Re = 100, t = 1, nx × nx
+particles on (i + ½)/nx, c0 = 10U, quintic spline, h = Δx, fixed dt = 0.25h/(c0 + U)) with
+--scheme edac or tvf; the error is the case's L1 of the vector velocity error divided by
+the analytic max speed (mlsrk's measure, _case.TaylorGreen2D.error); PySPH's own L1 of
+the speed (its post_process) is recorded as pysph_l1.
+
+oscillating_plate_2d: pysph.examples.solid_mech.oscillating_plate (see
+oscillating_plate_2d below for what is adapted).
 
 The clock covers solver.solve() only; setup (code generation, C compilation, particle
 creation) happens before it. Callback time spent measuring the front is subtracted.
@@ -131,18 +136,108 @@ def taylor_green_2d(N: int, threads: int, scheme: str, re: float = 100.0, tf: fl
     wall = time.perf_counter() - t0
     fl = app.particles[0]
     x, y, u, v = (fl.get(k) for k in ("x", "y", "u", "v"))
-    b = -8.0 * np.pi ** 2 / re
     t = app.solver.t
-    ue = -np.exp(b * t) * np.cos(2 * np.pi * x) * np.sin(2 * np.pi * y)
-    ve = np.exp(b * t) * np.sin(2 * np.pi * x) * np.cos(2 * np.pi * y)
-    err = np.sqrt(np.mean((u - ue) ** 2 + (v - ve) ** 2)) / np.sqrt(np.mean(ue ** 2 + ve ** 2))
+    case = CASES["taylor_green_2d"]
     rec = {"case": "taylor_green_2d", "code": f"pysph_{scheme}", "method": f"PySPH {scheme} (examples.taylor_green)",
            "dim": 2, "resolution": N, "particles": int(len(x)), "steps": int(app.solver.count),
            "threads": threads, "wall_seconds": wall,
            "wall_scope": "solver.solve(); excludes code generation/compilation and setup (output every 10^6 steps)",
-           "setup_seconds": setup, "dt": float(app.solver.dt), "t_end": float(t),
-           "error_metric": "relative rms velocity error at t=1 against the exact decay (Re=100)",
-           "error": float(err), "version": pysph_version()}
+           "setup_seconds": setup, "dt": float(app.solver.dt), "t_end": float(t), "re": re,
+           "version": pysph_version()}
+    rec.update(case.error(np.c_[x, y], np.c_[u, v], t))
+    # PySPH's own measure (its post_process): mean |(|u| - |u_e|)| / mean |u_e|
+    ue = case.velocity(np.c_[x, y], t)
+    sp, spe = np.hypot(u, v), np.linalg.norm(ue, axis=1)
+    rec["pysph_l1"] = float(np.mean(np.abs(sp - spe)) / np.mean(spe))
+    return rec
+
+
+def oscillating_plate_2d(n: int, threads: int, scheme: str = "solid", dt_factor: float = 1.0) -> dict:
+    """PySPH's examples.solid_mech.oscillating_plate (Gray, Monaghan & Swift 2001 scheme:
+    ElasticSolidsScheme, Hooke deviatoric stress rate, isothermal EOS, Monaghan artificial
+    viscosity α = β = 1, artificial stress ε = 0.3, XSPH ε = 0.5, cubic spline, h = 1.3Δx,
+    EPEC integrator, fixed dt) on the case's lattice: n rows at (j + ½)Δx across H
+    (Δx = H/n; the example's rows sit on both faces, a thickness of H + Δx), the plate's
+    columns at (i + ½)Δx from −L/4 to L, the example's clamp (3 layers of wall particles
+    above and below the plate's x < 0 part and left of it). dt keeps the example's
+    dt/Δx (1e-5 s at Δx = 0.002 m, CFL ≈ 0.22) × dt_factor."""
+    from pysph.examples.solid_mech import oscillating_plate as op
+    case = CASES["oscillating_plate_2d"]
+    L, H = case.L, case.H
+    dx = H / n
+    n_clamp = int(round(0.25 * L / dx))
+    n_plate = int(round(L / dx))
+    dt = 1e-5 * (dx / 0.002) * dt_factor
+    t_samples = np.arange(1, int(round(case.t_end / case.sample_interval)) + 1) * case.sample_interval
+    state = {"k": 0, "t": [0.0], "y": [0.0], "cb": 0.0, "steps": 0}
+
+    class Case(op.OscillatingPlate):
+        def initialize(self):
+            super().initialize()
+            self.dx_plate = dx
+            self.h = 1.3 * dx
+            self.tf = case.t_end
+            self.dt = dt
+
+        def create_plate(self):
+            i = np.arange(-n_clamp, n_plate)
+            j = np.arange(n)
+            xp, yp = np.meshgrid((i + 0.5) * dx, -0.5 * H + (j + 0.5) * dx, indexing="ij")
+            return xp.ravel(), yp.ravel()
+
+        def create_wall(self):
+            xp, yp = self.create_plate()
+            nl = self.wall_layers
+            xc = np.unique(xp[xp < 0])
+            k = np.arange(1, nl + 1)
+            xu, yu = np.meshgrid(xc, yp.max() + k * dx, indexing="ij")
+            xl, yl = np.meshgrid(xc, yp.min() - k * dx, indexing="ij")
+            ycol = np.arange(yp.min() - nl * dx, yp.max() + nl * dx + 0.5 * dx, dx)
+            xw, yw = np.meshgrid(xp.min() - k * dx, ycol, indexing="ij")
+            return (np.concatenate([xu.ravel(), xl.ravel(), xw.ravel()]),
+                    np.concatenate([yu.ravel(), yl.ravel(), yw.ravel()]))
+
+        def create_particles(self):
+            arrays = super().create_particles()
+            plate = arrays[0]
+            x = plate.get("x")
+            assert abs(plate.cs[0] - case.c0()) < 1e-9 * case.c0()
+            state["tip"] = np.where(x > L - dx)[0]
+            state["y0"] = float(plate.get("y")[state["tip"]].mean())
+            state["n"] = len(x)
+            state["n_wall"] = len(arrays[1].get("x"))
+            return arrays
+
+        def post_step(self, solver):
+            t0 = time.perf_counter()
+            state["steps"] += 1
+            if state["k"] < len(t_samples) and solver.t >= t_samples[state["k"]] - 0.5 * dt:
+                y = self.particles[0].get("y")
+                state["t"].append(solver.t)
+                state["y"].append(float(y[state["tip"]].mean()) - state["y0"])
+                state["k"] += 1
+            state["cb"] += time.perf_counter() - t0
+
+    out = tempfile.mkdtemp(prefix=f"pysph_plate_{n}_")
+    argv = ["--tf", str(case.t_end + 0.5 * dt), "--timestep", str(dt), "--disable-output", "-q", "-d", out]
+    if threads > 1:
+        argv.append("--openmp")
+    app = Case(fname="oscillating_plate_adapted")
+    t_setup = time.perf_counter()
+    app.setup(argv)
+    setup = time.perf_counter() - t_setup
+    t0 = time.perf_counter()
+    app.solver.solve(show_progress=False)
+    wall = time.perf_counter() - t0 - state["cb"]
+    rec = {"case": case.name, "code": "pysph_solid",
+           "method": "PySPH ElasticSolidsScheme (examples.solid_mech.oscillating_plate)", "dim": 2,
+           "resolution": n, "particles": state["n"], "wall_particles": state["n_wall"],
+           "steps": state["steps"], "threads": threads, "wall_seconds": wall,
+           "wall_scope": "solver.solve() minus tip-sampling callbacks; excludes code generation/compilation "
+                         "and setup", "setup_seconds": setup, "dt": dt, "t_end": float(app.solver.t),
+           "precision": "f64", "adaptation": "the case's lattice (n rows across H); dt/dx of the example",
+           "version": pysph_version()}
+    rec.update(case.error(state["t"], state["y"]))
     return rec
 
 
@@ -154,11 +249,13 @@ def main(argv=None):
         import pysph.solver.application  # noqa: F401
     except ImportError as e:
         missing(f"pysph is not installed ({e}); pip install pysph")
-    scheme = args.method or ("wcsph" if args.case == "dam_break_2d" else "edac")
+    scheme = args.method or {"dam_break_2d": "wcsph", "taylor_green_2d": "edac"}.get(args.case, "solid")
     if args.case == "dam_break_2d":
         emit(dam_break_2d(args.resolution, args.threads, scheme, **args.options))
     elif args.case == "taylor_green_2d":
         emit(taylor_green_2d(args.resolution, args.threads, scheme, **args.options))
+    elif args.case == "oscillating_plate_2d":
+        emit(oscillating_plate_2d(args.resolution, args.threads, scheme, **args.options))
     else:
         missing(f"pysph driver has no case {args.case}")
 

@@ -51,10 +51,12 @@ def system_gl_dispatch() -> str | None:
 def scene(case, N: int, method: str, cfl: float, viscosity: float, models: str,
           t_stop: float, map_cell: float = 2.0) -> dict:
     a, L, H = case.a, case.length, case.height
+    dim = case.dim
+    D = getattr(case, "depth", 1.0)  # SPlisHSPlasH is y-up: its z is the case's depth
     dx = a / N
     r = 0.5 * dx
     c = case.sound_speed()
-    conf = {"pause": False, "stopAt": t_stop, "sim2D": True, "particleRadius": r,
+    conf = {"pause": False, "stopAt": t_stop, "sim2D": dim == 2, "particleRadius": r,
             "simulationMethod": METHODS[method], "gravitation": [0, -G, 0],
             "boundaryHandlingMethod": 2, "enablePartioExport": False, "enableVTKExport": False,
             "enableStateExport": False, "enableZSort": False}
@@ -66,30 +68,38 @@ def scene(case, N: int, method: str, cfl: float, viscosity: float, models: str,
                      "DFSPH": {"minIterations": 2, "maxIterations": 100, "maxError": 0.1,
                                "maxIterationsV": 100, "maxErrorV": 0.1, "enableDivergenceSolver": True}})
     # volume-map cells of one kernel support (4r = 2Δx), as in SPlisHSPlasH's own scenes
-    cells = [int(np.ceil(L / (map_cell * dx))), int(np.ceil(H / (map_cell * dx))), 1]
+    cells = [int(np.ceil(L / (map_cell * dx))), int(np.ceil(H / (map_cell * dx))),
+             1 if dim == 2 else int(np.ceil(D / (map_cell * dx)))]
+    zc, zs = (0.0, 1.0) if dim == 2 else (D / 2, D)
+    z0, z1 = (-0.5, 0.5) if dim == 2 else (-r, D + r)
     return {
         "Configuration": conf,
         "Materials": [{"id": "Fluid", "density0": case.rho0, "viscosityMethod": 1, "viscosity": viscosity,
                        "vorticityMethod": 0}],
         "RigidBodies": [{"geometryFile": os.path.join(models, "UnitBox.obj"),
-                         "translation": [L / 2, H / 2, 0], "scale": [L, H, 1], "isDynamic": False,
+                         "translation": [L / 2, H / 2, zc], "scale": [L, H, zs], "isDynamic": False,
                          "isWall": True, "mapInvert": True, "mapThickness": 0.0, "mapResolution": cells}],
         # SPlisHSPlasH samples a block at start + 2r(i + 1): this start/end gives centres
         # (i + ½)Δx, i = 0..N−1 (and 0..2N−1).
-        "FluidBlocks": [{"denseMode": 0, "start": [-r, -r, -0.5], "end": [a + r, 2 * a + r, 0.5],
+        "FluidBlocks": [{"denseMode": 0, "start": [-r, -r, z0], "end": [a + r, 2 * a + r, z1],
                          "translation": [0, 0, 0], "scale": [1, 1, 1]}],
     }
 
 
-def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity: float = 1e-4,
-                 map_cell: float = 2.0, scale: float = 10.0) -> dict:
+def dam_break(case_name: str, N: int, threads: int, method: str, cfl: float = 0.4, viscosity: float = 1e-4,
+              map_cell: float = 2.0, scale: float = 10.0) -> dict:
     """viscosity: SPlisHSPlasH's standard viscosity, a kinematic ν (m²/s) at the case's
     size; scale: run the Froude-similar problem with every length × scale (times and
     speeds × √scale, ν × scale^1.5), so Z(T) is unchanged."""
     import pysplishsplash as sph
-    base_case = CASES["dam_break_2d"]
+    base_case = CASES[case_name]
     case = type("Scaled", (base_case,), {"a": base_case.a * scale, "length": base_case.length * scale,
-                                         "height": base_case.height * scale})
+                                         "height": base_case.height * scale,
+                                         "depth": getattr(base_case, "depth", 0.0) * scale})
+    dim = case.dim
+
+    def layout(X):  # SPlisHSPlasH (x, y up, z) -> the case's (x, depth, height) in 3D
+        return X[:, :2] if dim == 2 else np.c_[X[:, 0], X[:, 2], X[:, 1]]
     viscosity_run = viscosity * scale ** 1.5
     dx = case.a / N
     ts_ = case.t_scale()
@@ -115,7 +125,7 @@ def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity:
     fluid = sim.getFluidModel(0)
     n = fluid.numActiveParticles()
     X = np.asarray(fluid.getFieldBuffer("position"))
-    state["Z"].append(case.front(X[:n], dx))
+    state["Z"].append(case.front(layout(X[:n]), dx))
     state["k"] = 1
 
     def on_step():
@@ -126,7 +136,7 @@ def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity:
         t = tm.getTime()
         state["dts"].append(tm.getTimeStepSize())
         if state["k"] < len(t_out) and t >= t_out[state["k"]] - 1e-9:
-            x = np.asarray(fluid.getFieldBuffer("position"))[:n]
+            x = layout(np.asarray(fluid.getFieldBuffer("position"))[:n])
             state["T"].append(t / ts_)
             state["Z"].append(case.front(x, dx) if np.all(np.isfinite(x)) else float("nan"))
             while state["k"] < len(t_out) and t >= t_out[state["k"]] - 1e-9:
@@ -142,7 +152,7 @@ def dam_break_2d(N: int, threads: int, method: str, cfl: float = 0.4, viscosity:
     wall = (state["last"] - state["first"] - state["cb"]) * steps / max(steps - 1, 1)
     setup = state["first"] - t_setup - wall / steps  # initSimulation + volume map
     base.cleanup()
-    rec = {"case": case.name, "code": f"splishsplash_{method}", "method": method.upper(), "dim": 2,
+    rec = {"case": case.name, "code": f"splishsplash_{method}", "method": method.upper(), "dim": dim,
            "resolution": N, "particles": n, "steps": steps, "threads": threads, "wall_seconds": wall,
            "wall_scope": "time steps only (first-callback to last-callback clock x steps/(steps-1), "
                          "minus callback time); excludes scene loading and the boundary volume map",
@@ -170,7 +180,7 @@ def main(argv=None):
     method = (args.method or "wcsph").lower()
     if method not in METHODS:
         sys.exit(f"--method must be one of {sorted(METHODS)}")
-    if args.case != "dam_break_2d":
+    if args.case not in ("dam_break_2d", "dam_break_3d"):
         missing(f"splishsplash driver has no case {args.case}")
     gl = system_gl_dispatch()
     if gl and gl not in os.environ.get("LD_PRELOAD", ""):
@@ -181,7 +191,7 @@ def main(argv=None):
         import pysplishsplash  # noqa: F401
     except ImportError as e:
         missing(f"pysplishsplash is not installed ({e}); pip install pysplishsplash")
-    emit(dam_break_2d(args.resolution, args.threads, method, **args.options))
+    emit(dam_break(args.case, args.resolution, args.threads, method, **args.options))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,198 @@
+"""The figures of issue 7 taken from the records benchmarks/run.py wrote (no runs here).
+
+    python benchmarks/compare.py            # every case with a benchmarks/out/CASE_peers.json
+
+For each case it prints
+
+- the throughput table: particle-steps per second, wall seconds per simulated second and
+  the mean time step each code chose, per code and resolution (1-thread runs, and the
+  2-thread ones where they exist);
+- the quotes: the fastest peer (the one with the highest particle-steps per second at the
+  largest particle count every code ran at the same resolution, or at its finest run when
+  no resolution is shared), the wall time W* at which it reaches its best error E*,
+  mlsrk's error at W*, and for every peer the ratio of wall times at equal error
+  (mlsrk's wall / the peer's wall at the error both curves reach).
+
+Curves are error against wall time in the order of resolution; values between two runs
+are interpolated linearly in log-log; nothing is extrapolated: a level a curve does not
+reach is reported as such.
+
+Dam break: the error against Martin & Moyce grows with resolution for every code (the
+converged fronts lead the experiment), so the quotes use a convergence metric instead,
+error_consensus (see consensus_errors); both are printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from _common import OUT  # noqa: E402
+
+SIM_SECONDS = {  # simulated seconds of each case (the dam break: T = 3 at a = 0.1 m)
+    "dam_break_2d": 3.0 * math.sqrt(0.1 / (2 * 9.81)),
+    "dam_break_3d": 3.0 * math.sqrt(0.1 / (2 * 9.81)),
+    "taylor_green_2d": 1.0,
+    "oscillating_plate_2d": 0.65,
+}
+
+
+def default_series(records, threads=1):
+    """code -> its ok runs without options at `threads`, by resolution."""
+    out = {}
+    for r in records:
+        if r.get("status") == "ok" and not r.get("options") and r.get("threads", 1) == threads:
+            out.setdefault(r["code"], []).append(r)
+    for rs in out.values():
+        rs.sort(key=lambda r: r["resolution"])
+    return out
+
+
+def consensus_errors(records) -> None:
+    """Dam break convergence metric, set on every ok record as error_consensus: the rms over
+    the output times 0 < T ≤ 3 of Z − Z_c, where Z_c(T) is the pointwise median of the
+    finest fronts of the *other* codes (default options, 1 thread). Leaving the code itself
+    out keeps a code's own finest run from being its reference; the median keeps one
+    outlying code from moving it. The reference codes are recorded in consensus_codes."""
+    series = default_series(records)
+    finest = {c: rs[-1] for c, rs in series.items()}
+    for r in records:
+        if r.get("status") != "ok" or "Z" not in r:
+            continue
+        others = [c for c in finest if c != r["code"]]
+        if not others:
+            continue
+        T = np.asarray(r["T"])
+        Zc = np.median([np.interp(T, finest[c]["T"], finest[c]["Z"]) for c in others], axis=0)
+        sel = T > 0
+        r["error_consensus"] = float(np.sqrt(np.mean((np.asarray(r["Z"])[sel] - Zc[sel]) ** 2)))
+        r["consensus_codes"] = [f"{c} N={finest[c]['resolution']}" for c in sorted(others)]
+
+
+def curve(rs, metric):
+    return [(r["wall_seconds"], r[metric]) for r in rs if metric in r and r[metric] > 0]
+
+
+def wall_at_error(c, e):
+    """First wall time along the curve (by resolution) where the error falls to e."""
+    for (w0, e0), (w1, e1) in zip(c, c[1:]):
+        if e0 == e:
+            return w0
+        if (e0 - e) * (e1 - e) < 0:
+            s = (math.log(e) - math.log(e0)) / (math.log(e1) - math.log(e0))
+            return math.exp(math.log(w0) + s * (math.log(w1) - math.log(w0)))
+    if c and c[-1][1] == e:
+        return c[-1][0]
+    if len(c) == 1 or (c and all(ei > e for _, ei in c)):
+        return None
+    return None
+
+
+def error_at_wall(c, w):
+    cs = sorted(c)
+    for (w0, e0), (w1, e1) in zip(cs, cs[1:]):
+        if w0 <= w <= w1:
+            s = (math.log(w) - math.log(w0)) / (math.log(w1) - math.log(w0))
+            return math.exp(math.log(e0) + s * (math.log(e1) - math.log(e0)))
+    return None
+
+
+def throughput_table(case, records) -> list[str]:
+    t_sim = SIM_SECONDS[case]
+    rows = ["| code | threads | N | particles | steps | mean dt (s) | wall s | M particle-steps/s | "
+            "wall s per simulated s | load avg |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for threads in (1, 2):
+        for code, rs in sorted(default_series(records, threads).items()):
+            for r in rs:
+                ps = r["particles"] * r["steps"] / r["wall_seconds"]
+                dt = r.get("dt", float("nan")) / r.get("scale", 1.0) ** 0.5
+                rows.append(f"| {code} | {threads} | {r['resolution']} | {r['particles']} | {r['steps']} | "
+                            f"{dt:.2e} | {r['wall_seconds']:.2f} | {ps / 1e6:.3f} | "
+                            f"{r['wall_seconds'] / t_sim:.1f} | {r['loadavg_start'][0]:.1f} |")
+    return rows
+
+
+def fastest_peer(series):
+    peers = {c: rs for c, rs in series.items() if c != "mlsrk"}
+    if not peers:
+        return None, None
+    common = set.intersection(*[{r["resolution"] for r in rs} for rs in series.values()])
+    def rate(r):
+        return r["particles"] * r["steps"] / r["wall_seconds"]
+    if common:
+        n = max(common)
+        best = max(peers, key=lambda c: rate(next(r for r in peers[c] if r["resolution"] == n)))
+        return best, f"highest particle-steps/s at the shared resolution N = {n}"
+    best = max(peers, key=lambda c: rate(peers[c][-1]))
+    return best, "highest particle-steps/s at each code's finest run (no shared resolution)"
+
+
+def quotes(case, records, metric) -> list[str]:
+    series = default_series(records)
+    if "mlsrk" not in series:
+        return [f"no mlsrk runs for {case}"]
+    fp, why = fastest_peer(series)
+    if fp is None:
+        return [f"no peer runs for {case}"]
+    out = [f"metric: {metric}", f"fastest peer: {fp} ({why})"]
+    m = curve(series["mlsrk"], metric)
+    p = curve(series[fp], metric)
+    w_best, e_best = min(p, key=lambda we: we[1])
+    em = error_at_wall(m, w_best)
+    out.append(f"{fp} reaches its best error {e_best:.4g} at wall {w_best:.3g} s; mlsrk's error at that "
+               f"wall: " + (f"{em:.4g}" if em is not None else
+                            f"outside mlsrk's runs (walls {min(w for w, _ in m):.3g}-{max(w for w, _ in m):.3g} s)"))
+    for code, rs in sorted(series.items()):
+        if code == "mlsrk":
+            continue
+        p = curve(rs, metric)
+        # the smallest error both curves reach
+        e = max(min(e for _, e in m), min(e for _, e in p))
+        wm, wp = wall_at_error(m, e), wall_at_error(p, e)
+        if wm is None and e == min(e for _, e in m):
+            wm = min(m, key=lambda we: we[1])[0]
+        if wp is None and e == min(e for _, e in p):
+            wp = min(p, key=lambda we: we[1])[0]
+        if wm is None or wp is None:
+            out.append(f"vs {code}: at error {e:.4g}: " +
+                       ("mlsrk's curve does not reach it" if wm is None else f"mlsrk {wm:.3g} s") + ", " +
+                       (f"{code}'s curve does not reach it" if wp is None else f"{code} {wp:.3g} s"))
+        else:
+            out.append(f"vs {code}: at error {e:.4g} (the lower of the two curves' floors): mlsrk {wm:.3g} s, "
+                       f"{code} {wp:.3g} s, wall ratio mlsrk/{code} = {wm / wp:.3g}")
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("cases", nargs="*", default=None)
+    ap.add_argument("--out", default=OUT)
+    args = ap.parse_args(argv)
+    cases = args.cases or [c for c in SIM_SECONDS if os.path.exists(os.path.join(args.out, f"{c}_peers.json"))]
+    for case in cases:
+        with open(os.path.join(args.out, f"{case}_peers.json")) as f:
+            records = json.load(f)["records"]
+        print(f"## {case}\n")
+        print("\n".join(throughput_table(case, records)) + "\n")
+        if case.startswith("dam_break"):
+            consensus_errors(records)
+            for line in quotes(case, records, "error"):
+                print("  " + line)
+            print()
+            for line in quotes(case, records, "error_consensus"):
+                print("  " + line)
+        else:
+            for line in quotes(case, records, "error"):
+                print("  " + line)
+        print()
+
+
+if __name__ == "__main__":
+    main()
