@@ -13,9 +13,11 @@ For each case it prints
   mlsrk's error at W*, and for every peer the ratio of wall times at equal error
   (mlsrk's wall / the peer's wall at the error both curves reach).
 
-Curves are error against wall time in the order of resolution; values between two runs
-are interpolated linearly in log-log; nothing is extrapolated: a level a curve does not
-reach is reported as such.
+A code's curve is the frontier of its runs (default options, 1 thread): the runs that no
+other run of the same code beats in both wall time and error, by increasing wall. Values
+between two runs are interpolated linearly in log-log; nothing is extrapolated: a level
+below a curve's best run is "not reached", one above its cheapest run is reached "<=" that
+run's wall (an upper bound).
 
 Dam break: the error against Martin & Moyce grows with resolution for every code (the
 converged fronts lead the experiment), so the quotes use a convergence metric instead,
@@ -77,31 +79,42 @@ def consensus_errors(records) -> None:
 
 
 def curve(rs, metric):
-    return [(r["wall_seconds"], r[metric]) for r in rs if metric in r and r[metric] > 0]
+    """The error-against-wall frontier of a code's runs: the runs no other run of the same
+    code beats in both wall time and error, by increasing wall (so decreasing error)."""
+    pts = sorted((r["wall_seconds"], r[metric]) for r in rs if metric in r and r[metric] > 0)
+    front = []
+    for w, e in pts:
+        if not front or e < front[-1][1]:
+            front.append((w, e))
+    return front
+
+
+def _interp(x0, y0, x1, y1, x):
+    s = (math.log(x) - math.log(x0)) / (math.log(x1) - math.log(x0))
+    return math.exp(math.log(y0) + s * (math.log(y1) - math.log(y0)))
 
 
 def wall_at_error(c, e):
-    """First wall time along the curve (by resolution) where the error falls to e."""
+    """(wall, bound) at which the frontier c first reaches error e: bound "=" (interpolated
+    or a run), "<=" when even the cheapest run is below e, or None when no run reaches e."""
+    if e >= c[0][1]:
+        return c[0][0], "<=" if e > c[0][1] else "="
     for (w0, e0), (w1, e1) in zip(c, c[1:]):
-        if e0 == e:
-            return w0
-        if (e0 - e) * (e1 - e) < 0:
-            s = (math.log(e) - math.log(e0)) / (math.log(e1) - math.log(e0))
-            return math.exp(math.log(w0) + s * (math.log(w1) - math.log(w0)))
-    if c and c[-1][1] == e:
-        return c[-1][0]
-    if len(c) == 1 or (c and all(ei > e for _, ei in c)):
-        return None
-    return None
+        if e1 <= e <= e0:
+            return (w1 if e == e1 else _interp(e0, w0, e1, w1, e)), "="
+    return None, None
 
 
 def error_at_wall(c, w):
-    cs = sorted(c)
-    for (w0, e0), (w1, e1) in zip(cs, cs[1:]):
+    """(error, bound) of the frontier c at wall w: "=" interpolated, "<=" past the last run
+    (its best error), None before the cheapest run."""
+    if w < c[0][0]:
+        return None, None
+    if w >= c[-1][0]:
+        return c[-1][1], "=" if w == c[-1][0] else "<="
+    for (w0, e0), (w1, e1) in zip(c, c[1:]):
         if w0 <= w <= w1:
-            s = (math.log(w) - math.log(w0)) / (math.log(w1) - math.log(w0))
-            return math.exp(math.log(e0) + s * (math.log(e1) - math.log(e0)))
-    return None
+            return _interp(w0, e0, w1, e1, w), "="
 
 
 def throughput_table(case, records) -> list[str]:
@@ -144,29 +157,28 @@ def quotes(case, records, metric) -> list[str]:
     out = [f"metric: {metric}", f"fastest peer: {fp} ({why})"]
     m = curve(series["mlsrk"], metric)
     p = curve(series[fp], metric)
-    w_best, e_best = min(p, key=lambda we: we[1])
-    em = error_at_wall(m, w_best)
+    w_best, e_best = p[-1]
+    em, bound = error_at_wall(m, w_best)
     out.append(f"{fp} reaches its best error {e_best:.4g} at wall {w_best:.3g} s; mlsrk's error at that "
-               f"wall: " + (f"{em:.4g}" if em is not None else
-                            f"outside mlsrk's runs (walls {min(w for w, _ in m):.3g}-{max(w for w, _ in m):.3g} s)"))
+               f"wall: " + (f"{'' if bound == '=' else bound + ' '}{em:.4g}" if em is not None else
+                            f"not reached: mlsrk's cheapest run takes {m[0][0]:.3g} s (error {m[0][1]:.4g})"))
     for code, rs in sorted(series.items()):
         if code == "mlsrk":
             continue
         p = curve(rs, metric)
-        # the smallest error both curves reach
-        e = max(min(e for _, e in m), min(e for _, e in p))
-        wm, wp = wall_at_error(m, e), wall_at_error(p, e)
-        if wm is None and e == min(e for _, e in m):
-            wm = min(m, key=lambda we: we[1])[0]
-        if wp is None and e == min(e for _, e in p):
-            wp = min(p, key=lambda we: we[1])[0]
-        if wm is None or wp is None:
-            out.append(f"vs {code}: at error {e:.4g}: " +
-                       ("mlsrk's curve does not reach it" if wm is None else f"mlsrk {wm:.3g} s") + ", " +
-                       (f"{code}'s curve does not reach it" if wp is None else f"{code} {wp:.3g} s"))
+        e = max(m[-1][1], p[-1][1])  # the smallest error both curves reach
+        (wm, bm), (wp, bp) = wall_at_error(m, e), wall_at_error(p, e)
+        fmt = lambda w, b: f"{'' if b == '=' else b + ' '}{w:.3g} s"  # noqa: E731
+        line = f"vs {code}: at error {e:.4g} (the smallest both reach): mlsrk {fmt(wm, bm)}, {code} {fmt(wp, bp)}"
+        if bm == "=" and bp == "=":
+            line += f", wall ratio mlsrk/{code} = {wm / wp:.3g}"
+        elif bm == "<=" and bp == "=":
+            line += f", wall ratio mlsrk/{code} <= {wm / wp:.3g}"
+        elif bm == "=" and bp == "<=":
+            line += f", wall ratio mlsrk/{code} >= {wm / wp:.3g}"
         else:
-            out.append(f"vs {code}: at error {e:.4g} (the lower of the two curves' floors): mlsrk {wm:.3g} s, "
-                       f"{code} {wp:.3g} s, wall ratio mlsrk/{code} = {wm / wp:.3g}")
+            line += ", both reach it at their cheapest run: no ratio"
+        out.append(line)
     return out
 
 
