@@ -132,6 +132,20 @@ def throughput_table(case, records) -> list[str]:
     return rows
 
 
+def thread_table(records) -> list[str]:
+    one, two = default_series(records, 1), default_series(records, 2)
+    rows = ["| code | N | wall 1 thread (s) | wall 2 threads (s) | speed-up | load avg 1 / 2 |",
+            "|---|---|---|---|---|---|"]
+    for code in sorted(two):
+        for r2 in two[code]:
+            r1 = next((r for r in one.get(code, []) if r["resolution"] == r2["resolution"]), None)
+            if r1:
+                rows.append(f"| {code} | {r2['resolution']} | {r1['wall_seconds']:.2f} | {r2['wall_seconds']:.2f} | "
+                            f"{r1['wall_seconds'] / r2['wall_seconds']:.2f} | "
+                            f"{r1['loadavg_start'][0]:.1f} / {r2['loadavg_start'][0]:.1f} |")
+    return rows if len(rows) > 2 else []
+
+
 def fastest_peer(series):
     peers = {c: rs for c, rs in series.items() if c != "mlsrk"}
     if not peers:
@@ -193,6 +207,9 @@ def main(argv=None):
             records = json.load(f)["records"]
         print(f"## {case}\n")
         print("\n".join(throughput_table(case, records)) + "\n")
+        tt = thread_table(records)
+        if tt:
+            print("\n".join(tt) + "\n")
         if case.startswith("dam_break"):
             consensus_errors(records)
             for line in quotes(case, records, "error"):
@@ -203,6 +220,21 @@ def main(argv=None):
         else:
             for line in quotes(case, records, "error"):
                 print("  " + line)
+        if case.startswith("taylor_green"):
+            print("\n| code | N | L1 (the error) | L∞ | max speed / exact | PySPH's own L1 of the speed |"
+                  "\n|---|---|---|---|---|---|")
+            for code, rs in sorted(default_series(records).items()):
+                for r in rs:
+                    ms = r.get("max_speed_ratio", r.get("max_speed_ratio_t_end", float("nan")))
+                    own = f"{r['pysph_l1']:.4f}" if "pysph_l1" in r else ""
+                    print(f"| {code} | {r['resolution']} | {r['error']:.4f} | {r['linf_error']:.4f} | {ms:.3f} | {own} |")
+        if case.startswith("oscillating_plate"):
+            print("\n| code | n | period s | vs thin plate 0.2541 | vs SPH 0.284 | vs plane-strain FE 0.2550 | peak tip y (m) |"
+                  "\n|---|---|---|---|---|---|---|")
+            for code, rs in sorted(default_series(records).items()):
+                for r in rs:
+                    print(f"| {code} | {r['resolution']} | {r['period']:.4f} | {r['period'] / r['period_thin_plate'] - 1:+.2%} | "
+                          f"{r['error_vs_sph']:+.2%} | {r['error_vs_fe']:+.2%} | {max(r['peak_amplitudes']):.4f} |")
         print()
 
 

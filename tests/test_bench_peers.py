@@ -77,7 +77,8 @@ def test_harness_mlsrk_taylor_green_record(tmp_path):
 def test_plate_period_is_mlsrks():
     # Same zero-crossing rule as mlsrk.validation.oscillating_plate, same thin-plate period.
     import numpy as np
-    from mlsrk.validation import oscillating_plate as op
+    import importlib
+    op = importlib.import_module("mlsrk.validation.oscillating_plate")
     pl = _case_module().OscillatingPlate2D
     t = np.arange(0, 0.65, 0.002)
     y = 1e-2 * np.exp(-t) * np.sin(2 * np.pi * t / 0.27)
