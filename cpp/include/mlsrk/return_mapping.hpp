@@ -38,14 +38,27 @@ inline void return_snow(const MaterialParams& p, Mat<Dim>& Fe, double& Jp) {
 }
 
 // Drucker–Prager apex and friction coefficient. Yield: ‖dev τ‖ + α (tr τ − d p_c) ≤ 0
-// with p_c = c cot φ (Mohr–Coulomb's apex). 2D (plane strain, in-plane stress only):
-// α = sin φ / √2 is Mohr–Coulomb exactly; 3D: α = √(2/3) 2 sin φ / (3 − sin φ), the cone
-// through Mohr–Coulomb's compression meridian (Klár et al. 2016, eq. 27).
+// with p_c = c cot φ. The return below is radial in the deviatoric plane (no dilatancy,
+// plastic flow coaxial with dev τ), so in the simple shear of a flowing slope layer the
+// shear plane is a plane of maximum shear stress: τ_n = ‖dev τ‖/√2 on it, normal stress
+// −tr τ/d (the out-of-plane deviator is 0 in 3D). α is chosen so that this shear plane
+// carries τ_n / σ_n = tan φ, i.e. a dry pile's repose angle and the sliding friction of a
+// sheared layer are φ (Davis 1968: a non-dilatant Mohr–Coulomb material of angle φ_MC
+// has τ_n/σ_n = sin φ_MC on its shear plane):
+//   2D (plane strain, in-plane stress): α = tan φ / √2, Mohr–Coulomb with sin φ_MC = tan φ;
+//   3D: α = √2 tan φ / 3.
+// Measured in benchmarks/sand_repose.py (inclined-layer deceleration): with the Mohr–
+// Coulomb cone α = sin φ/√2 a 2D layer slid with μ = 0.500 at φ = 30° (tan⁻¹ 0.5 = 26.6°,
+// not 30°) and 0.621 at φ = 40° (sin 40° = 0.643), and heaps settled correspondingly low.
+// Klár et al. 2016 (eq. 27) use α = √(2/3) 2 sin φ / (3 − sin φ), Mohr–Coulomb's
+// compression meridian, which gives τ_n/σ_n = 2√3 sin φ/(3 − sin φ) in shear (tan⁻¹ of it
+// is 34.7° at φ = 30°). Beyond φ = 45° (2D) or 40.9° (3D) the cone admits one tensile
+// principal stress (Klár's 3D cone does beyond 36.9°).
 template <int Dim>
 inline double drucker_prager_alpha(double friction_angle) {
-  const double s = std::sin(friction_angle);
-  if constexpr (Dim == 2) return s / std::sqrt(2.0);
-  return std::sqrt(2.0 / 3.0) * 2.0 * s / (3.0 - s);
+  const double t = std::tan(friction_angle);
+  if constexpr (Dim == 2) return t / std::sqrt(2.0);
+  return std::sqrt(2.0) * t / 3.0;
 }
 
 // drucker_prager_klar2016 in Hencky strain ε = log σ (principal), with StVK-Hencky
