@@ -1,15 +1,25 @@
-"""Repose angle of a 2D sand heap against the Drucker–Prager friction angle (issue 4).
+"""Repose angle of 2D sand against the Drucker–Prager friction angle φ (issue 4).
 
-Protocol: a triangular heap of slope β0 = φ + 10° (half-width 0.2 m) is released on a
-sticky floor and settles; the repose angle is the mean slope of the two flanks, fitted
-to the free surface between 20% and 80% of the final peak height. A heap started at
-φ − 10° must stay put (the cone holds it). For a Mohr–Coulomb material in plane strain
-(our 2D cone is Mohr–Coulomb exactly) the infinite-slope analysis gives a repose angle of
-φ; the measured angle is lower because the heap slumps dynamically (inertia carries the
-flowing layer past the static limit) and starts unloaded (gravity load overshoots).
+Three measurements per φ, all on a sticky (rough) floor:
+- slide: a layer 0.08 m thick on a slope θ = φ − 10° (periodic along the slope, gravity
+  tilted) starts as a plug at 0.6 m/s; its mean velocity falls at g (cos θ μ − sin θ),
+  which gives the sliding friction μ of the sheared sand; a repose angle φ needs μ = tan φ.
+- repose (static): the steepest triangular heap (half-width 0.2 m) that stands. A heap
+  started at angle β is settled for 1 s; it stands when its flanks' mean stays within
+  1.5° of β (the fit scatters by about ±1° at dx = 0.005).
+  Bisection on β between φ − 6° and φ + 6° to 0.5°.
+- slump (dynamic): a heap started at φ + 10° slumps and settles (2 s); its flank angle is
+  the angle of a heap at rest after an avalanche. It is lower than the static one: the
+  material is rate-independent (no μ(I) rheology), so the flowing layer keeps the speed
+  it gained on the steep part and runs out past the static limit; the heap's core stays
+  at ≈ φ under a run-out layer (see the plot).
+Flank angles are fitted to the free surface between 20% and 80% of the final peak height.
+With the cone matched to Mohr–Coulomb in plane strain (α = sin φ/√2, before this
+benchmark's commit) the sliding friction was sin φ, not tan φ (0.500 at φ = 30°), because
+the return is non-dilatant; return_mapping.hpp explains the present constant.
 
 Writes benchmarks/out/sand_repose.json and sand_repose.png. Quick version:
-tests/test_plasticity.py::test_sand_heap_repose_angle."""
+tests/test_plasticity.py::test_sand_repose_angle."""
 
 from __future__ import annotations
 
@@ -25,15 +35,17 @@ import mlsrk
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import OUT, commit, write_json  # noqa: E402
 
+G = 9.81
+
 
 def heap(phi: float, start: float, *, dx: float = 0.01, half_width: float = 0.2,
-         until: float = 1.0, threads: int = 1):
-    """Settles a heap of slope `start` (deg) of sand with friction angle `phi` (deg).
-    Returns (flank angles (deg), final positions, simulation)."""
+         until: float = 1.0, threads: int = 1, blending: float = 0.98):
+    """Settles a heap of slope `start` (deg) of sand with friction angle `phi` (deg) on a
+    sticky floor. Returns (flank angles (deg), simulation)."""
     W = 1.4
     H = 0.9  # tall enough that the ceiling is far from every heap
     sim = mlsrk.Simulation(dim=2, spacing=dx, domain=((0, 0), (W, H)), walls="sticky",
-                           threads=threads)
+                           blending=blending, threads=threads)
     sand = mlsrk.Sand(friction_angle=phi)
     xs = np.arange(dx / 2, W, dx)
     ys = np.arange(dx / 2, H, dx)
@@ -46,6 +58,9 @@ def heap(phi: float, start: float, *, dx: float = 0.01, half_width: float = 0.2,
 
 
 def flank_angles(x, xc, dx):
+    """Slopes (deg) of the left and right free surface: column tops over bins of 2 dx,
+    fitted between 20% and 80% of the peak height (the toe's thin layer and the rounded
+    crest left out). Bins without particles (a particle thrown off) do not count."""
     bins = np.arange(x[:, 0].min(), x[:, 0].max() + 2 * dx, 2 * dx)
     idx = np.digitize(x[:, 0], bins)
     cx = 0.5 * (bins[1:] + bins[:-1])
@@ -62,52 +77,124 @@ def flank_angles(x, xc, dx):
     return angles
 
 
+def slide(phi: float, theta: float, *, dx: float = 0.005, thickness: float = 0.08,
+          u0: float = 0.6, threads: int = 1):
+    """Sliding friction μ of a sand layer on a slope θ (deg) from the deceleration of its
+    mean velocity: du/dt = g (sin θ − μ cos θ). Returns (μ, simulation)."""
+    th = np.radians(theta)
+    L = 0.2
+    sim = mlsrk.Simulation(dim=2, spacing=dx, domain=((0, 0), (L, 0.5)), periodic=(True, False),
+                           gravity=(G * np.sin(th), -G * np.cos(th)), walls="sticky",
+                           threads=threads)
+    sim.add(mlsrk.Box((0, 0), (L, thickness)), mlsrk.Sand(friction_angle=phi), velocity=(u0, 0))
+    ts, us = [], []
+    for t in np.arange(0.02, 0.3 + 1e-9, 0.02):
+        sim.advance(t)
+        ts.append(t)
+        us.append(np.average(sim.velocities[:, 0], weights=sim.masses))
+    ts, us = np.array(ts), np.array(us)
+    # From 0.04 s (the sticky floor's first shock is over) while the plug still slides.
+    sel = (ts >= 0.04) & (us > 0.15 * u0)
+    decel = -np.polyfit(ts[sel], us[sel], 1)[0]
+    return float((decel / G + np.sin(th)) / np.cos(th)), sim
+
+
+def static_repose(phi: float, *, dx: float = 0.005, width: float = 6.0, tol: float = 0.5,
+                  threads: int = 1, log=print):
+    """Steepest heap angle (deg) that stands (mean flank within 1.5° of its start after 1 s),
+    by bisection on [φ − width, φ + width]. Returns (angle, [(start, flanks, stands)])."""
+    lo, hi = phi - width, phi + width
+    trials = []
+
+    def stands(beta):
+        angles, _ = heap(phi, beta, dx=dx, until=1.0, threads=threads)
+        ok = bool(np.mean(angles) >= beta - 1.5)
+        trials.append((beta, angles, ok))
+        log(f"  φ = {phi:g}°: heap at {beta:.2f}° -> flanks {np.round(angles, 1)}, "
+            f"{'stands' if ok else 'fails'}")
+        return ok
+
+    if not stands(lo):
+        return lo, trials
+    if stands(hi):
+        return hi, trials
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if stands(mid):
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi), trials
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--angles", type=float, nargs="+", default=[20.0, 30.0, 40.0])
-    ap.add_argument("--spacing", type=float, default=0.01)
-    ap.add_argument("--until", type=float, default=1.0)
+    ap.add_argument("--spacing", type=float, default=0.005)
+    ap.add_argument("--until", type=float, default=2.0, help="settling time of the slump (s)")
     ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args(argv)
     records, finals = [], []
+    base = {"dim": 2, "threads": args.threads, "commit": commit()}
     for phi in args.angles:
-        for label, start in (("slump", phi + 10.0), ("hold", phi - 10.0)):
-            t0 = time.perf_counter()
-            angles, sim = heap(phi, start, dx=args.spacing, until=args.until, threads=args.threads)
-            wall = time.perf_counter() - t0
-            rec = {"case": f"sand_repose_{label}", "dim": 2, "particles": sim.num_particles,
-                   "steps": sim.steps, "threads": args.threads, "wall_seconds": wall,
-                   "friction_angle": phi, "start_angle": start, "flank_angles": angles,
-                   "error_metric": "repose_angle_minus_friction_angle_deg",
-                   "error": float(np.mean(angles) - phi), "commit": commit()}
-            print(rec, flush=True)
-            records.append(rec)
-            if label == "slump":
-                finals.append((phi, sim.positions.copy()))
+        t0 = time.perf_counter()
+        mu, sim = slide(phi, phi - 10.0, dx=args.spacing, threads=args.threads)
+        rec = dict(base, case="sand_slide", particles=sim.num_particles, steps=sim.steps,
+                   wall_seconds=time.perf_counter() - t0, friction_angle=phi,
+                   slope_angle=phi - 10.0, sliding_friction=mu,
+                   sliding_friction_angle=float(np.degrees(np.arctan(mu))),
+                   error_metric="sliding_friction_over_tan_phi_minus_1",
+                   error=float(mu / np.tan(np.radians(phi)) - 1.0))
+        print(rec, flush=True)
+        records.append(rec)
+
+        t0 = time.perf_counter()
+        angle, trials = static_repose(phi, dx=args.spacing, threads=args.threads)
+        rec = dict(base, case="sand_repose_static", particles=None, steps=None,
+                   wall_seconds=time.perf_counter() - t0, friction_angle=phi,
+                   repose_angle=angle, trials=trials,
+                   error_metric="repose_angle_over_friction_angle_minus_1",
+                   error=float(angle / phi - 1.0))
+        print(rec, flush=True)
+        records.append(rec)
+
+        t0 = time.perf_counter()
+        angles, sim = heap(phi, phi + 10.0, dx=args.spacing, until=args.until,
+                           threads=args.threads)
+        rec = dict(base, case="sand_repose_slump", particles=sim.num_particles, steps=sim.steps,
+                   wall_seconds=time.perf_counter() - t0, friction_angle=phi,
+                   start_angle=phi + 10.0, flank_angles=angles,
+                   kinetic_energy=sim.kinetic_energy(),
+                   error_metric="repose_angle_over_friction_angle_minus_1",
+                   error=float(np.mean(angles) / phi - 1.0))
+        print(rec, flush=True)
+        records.append(rec)
+        finals.append((phi, sim.positions.copy(), np.mean(angles), angle))
     path = write_json("sand_repose.json", records)
+
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, len(finals) + 1, figsize=(3.6 * (len(finals) + 1), 3.0))
-    for ax, (phi, x) in zip(axes, finals):
-        ax.scatter(x[:, 0], x[:, 1], s=1.5, c="goldenrod", linewidths=0)
+    for ax, (phi, x, slump, static) in zip(axes, finals):
+        ax.scatter(x[:, 0], x[:, 1], s=1.0, c="goldenrod", linewidths=0)
         xc = 0.7
-        r = [rr for rr in records if rr["friction_angle"] == phi and rr["case"].endswith("slump")][0]
         for sgn in (-1, 1):
-            xx = np.linspace(0, 0.5, 2)
+            xx = np.linspace(0, 0.3, 2)
             ax.plot(xc + sgn * xx, x[:, 1].max() - xx * np.tan(np.radians(phi)), "k--", lw=0.8)
-        ax.set_title(f"φ = {phi:.0f}°: flanks {np.mean(r['flank_angles']):.1f}°", fontsize=9)
+        ax.set_title(f"φ = {phi:.0f}°: slump {slump:.1f}°, static {static:.1f}°", fontsize=8)
         ax.set_aspect("equal")
+        ax.set_xlim(0.25, 1.15)
         ax.set_ylim(0, None)
-    phis = [r["friction_angle"] for r in records if r["case"].endswith("slump")]
-    meas = [np.mean(r["flank_angles"]) for r in records if r["case"].endswith("slump")]
-    hold = [np.mean(r["flank_angles"]) for r in records if r["case"].endswith("hold")]
+    phis = [f[0] for f in finals]
     ax = axes[-1]
-    ax.plot(phis, phis, "k--", label="repose = φ")
-    ax.plot(phis, meas, "o-", label="from φ + 10° (slump)")
-    ax.plot(phis, hold, "s-", label="from φ − 10° (hold)")
+    ax.plot(phis, phis, "k--", label="= φ")
+    ax.plot(phis, [np.degrees(np.arctan(r["sliding_friction"])) for r in records
+                   if r["case"] == "sand_slide"], "^-", label="sliding friction tan⁻¹ μ")
+    ax.plot(phis, [f[3] for f in finals], "s-", label="steepest standing heap")
+    ax.plot(phis, [f[2] for f in finals], "o-", label="after a slump from φ + 10°")
     ax.set_xlabel("friction angle φ (°)")
-    ax.set_ylabel("final flank angle (°)")
+    ax.set_ylabel("angle (°)")
     ax.legend(fontsize=7)
     fig.tight_layout()
     png = os.path.join(OUT, "sand_repose.png")

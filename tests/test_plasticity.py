@@ -198,17 +198,22 @@ def test_bad_parameters_are_named():
         sim.set_concentrations(lambda x: np.full((len(x), 2), 0.7))
 
 
-def test_sand_heap_repose_angle():
-    """Quick version of benchmarks/sand_repose.py at φ = 30°: a heap started at 20° holds
-    (flanks within 2° of 20°), a heap started at 40° slumps to a flank angle between
-    φ − 12° and φ (measured 23-24°: the dynamic slump overshoots the static limit; see the
-    benchmark's docstring)."""
+def test_sand_repose_angle():
+    """Quick version of benchmarks/sand_repose.py (dx = 0.01 instead of 0.005).
+    Sliding friction: a sheared layer on a slope φ − 10° decelerates with μ = tan φ, i.e.
+    tan⁻¹ μ within 2° of φ (measured 29.1° at φ = 30°, 38.9° at 40°; with the plain
+    Mohr–Coulomb cone it was tan⁻¹ sin φ = 26.6° at 30°). Static: a heap at φ − 3° stands
+    (mean flank within 1.5°). Dynamic: a heap started at φ + 10° slumps to a flank angle
+    between 0.65 φ and φ (measured 23-25° at φ = 30°; the rate-independent flowing layer
+    runs out past the static limit, see the benchmark)."""
     sys.path.insert(0, os.path.join(HERE, "..", "benchmarks"))
-    from sand_repose import heap
+    from sand_repose import heap, slide
     t0 = time.perf_counter()
-    hold, _ = heap(30.0, 20.0, until=0.5)
-    slump, sim = heap(30.0, 40.0, until=1.0)
-    print(f"hold {np.round(hold, 1)}, slump {np.round(slump, 1)}, {sim.num_particles} particles, "
+    slid = {phi: np.degrees(np.arctan(slide(phi, phi - 10.0, dx=0.01)[0])) for phi in (30.0, 40.0)}
+    hold, _ = heap(30.0, 27.0, until=0.5)
+    slump, sim = heap(30.0, 40.0, until=1.5)
+    print(f"sliding friction angles {slid}, hold {np.round(hold, 1)}, slump {np.round(slump, 1)}, "
           f"{time.perf_counter() - t0:.1f} s")
-    assert all(abs(a - 20.0) < 2.0 for a in hold)
-    assert all(18.0 <= a <= 30.0 for a in slump)
+    assert all(abs(a - phi) < 2.0 for phi, a in slid.items())
+    assert np.mean(hold) >= 27.0 - 1.5
+    assert all(0.65 * 30.0 <= a <= 30.0 for a in slump)
