@@ -219,6 +219,9 @@ Index Solver<Dim>::advance(double until) {
     step(dt);
     ++taken;
   }
+  // The loop stops within round-off of `until`: land on it, so that a caller's
+  // `while (t < until) advance(until)` cannot spin on a sliver it never closes.
+  if (time_ < until) time_ = until;
   return taken;
 }
 

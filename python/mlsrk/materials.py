@@ -197,8 +197,11 @@ class Snow(_Elastoplastic):
 @dataclass(frozen=True)
 class Sand(_Elastoplastic):
     """Granular material of Klár et al. 2016 (drucker_prager_klar2016): StVK on the Hencky
-    strain of F_e, Drucker–Prager cone matched to Mohr–Coulomb (exactly in 2D plane strain,
-    on the compression meridian in 3D), no tension beyond the cohesion, no dilatancy.
+    strain of F_e, a Drucker–Prager cone chosen so that a sheared, non-dilatant layer slides
+    with friction tan φ (α = tan φ/√2 in 2D, √2 tan φ/3 in 3D; see return_mapping.hpp), no
+    tension beyond the cohesion, no dilatancy. Measured: sliding friction within 2–5 % of
+    tan φ; a heap stands up to about arcsin(tan φ) (33.6° at φ = 30°) and one that slumps
+    settles lower (21–23° at φ = 30°, the flowing layer overshoots: no rate dependence).
 
     friction_angle: φ in degrees, in (0, 90); a dry pile's repose angle. cohesion: c (Pa,
     ≥ 0); the cone's apex sits at mean stress c·cot φ. volume_correction: give back the
