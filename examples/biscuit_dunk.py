@@ -44,7 +44,7 @@ def build(resolution: float = 1.0, threads: int | None = None):
     water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * c * c, viscosity=0.05)
     mix = mlsrk.Mixture((biscuit, water), rule="linear", yield_threshold=0.3, yield_width=0.4)
     pf = mlsrk.PhaseField(kappa=1e-9, mobility=3e-3, barrier=1.0, free_energy="quadratic",
-                          mobility_model="constant", integrator="euler")
+                          mobility_model="constant")
     sim = mlsrk.Simulation(dim=2, spacing=dx, domain=TANK, walls="slip", threads=threads,
                            phase_field=pf)
     (x0, z0), (x1, z1) = BISCUIT

@@ -3,9 +3,9 @@ and a heavier syrup-like liquid (ρ = 1500 kg/m³, μ_v = 2 Pa·s), stand side b
 column behind a dam that is removed at t = 0 (syrup on the dam side). They collapse
 together: the syrup leads the surge along the floor, the water follows behind and on top
 of it, and the two mix by Cahn–Hilliard diffusion (quadratic free energy,
-constant mobility: D = mobility·barrier = 1e-3 m²/s) while they flow. The explicit
-"euler" phase integrator: the mechanical step (~1e-4 s) is far below the phase-field
-limit (~1e-3 s), where one evaluation per step is all it needs (RKL2 takes two).
+constant mobility: D = mobility·barrier = 1e-3 m²/s) while they flow. The mechanical
+step (~1e-4 s) is far below the phase-field limit (~1e-3 s) here, so each step costs one
+explicit phase-field evaluation.
 
 Reproduces the talk's "mixture dam break" demo: one Mixture((water, syrup)) material for
 every particle, viscosity mixed geometrically (log-linear) and density linearly in the
@@ -44,7 +44,7 @@ def build(resolution: float = 1.0, threads: int | None = None) -> mlsrk.Simulati
     syrup = mlsrk.Fluid(density=1500.0, bulk_modulus=1500.0 * c * c, viscosity=2.0)
     mix = mlsrk.Mixture((water, syrup), rule="geometric")
     pf = mlsrk.PhaseField(kappa=1e-9, mobility=1e-3, barrier=1.0, free_energy="quadratic",
-                          mobility_model="constant", integrator="euler")
+                          mobility_model="constant")
     sim = mlsrk.Simulation(dim=2, spacing=dx, domain=TANK, walls="slip", threads=threads,
                            phase_field=pf)
     sim.add(mlsrk.Box((0.0, 0.0), (WIDTH, HEIGHT)), mix,

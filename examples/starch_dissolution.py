@@ -45,7 +45,7 @@ def build(resolution: float = 1.0, threads: int | None = None):
     water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * c * c, viscosity=0.05)
     mix = mlsrk.Mixture((starch, water), rule="linear", yield_threshold=0.2, yield_width=0.4)
     pf = mlsrk.PhaseField(kappa=1e-9, mobility=3e-3, barrier=1.0, free_energy="quadratic",
-                          mobility_model="constant", integrator="euler")
+                          mobility_model="constant")
     sim = mlsrk.Simulation(dim=2, spacing=dx, domain=TANK, walls="slip", threads=threads,
                            phase_field=pf)
     block = sim.add(mlsrk.Box(*BLOCK), mix, concentration=[1.0, 0.0])

@@ -50,7 +50,7 @@ def build(resolution: float = 1.0, threads: int | None = None):
     water = mlsrk.Fluid(density=1000.0, bulk_modulus=2e5, viscosity=1.0)
     mix = mlsrk.Mixture((paper, water), rule="linear", yield_threshold=0.2, yield_width=0.4)
     pf = mlsrk.PhaseField(kappa=1e-10, mobility=2e-5, barrier=1.0, free_energy="quadratic",
-                          mobility_model="constant", integrator="euler")
+                          mobility_model="constant")
     sim = mlsrk.Simulation(dim=2, spacing=dx, domain=DOMAIN, walls="slip", gravity=(0.0, 0.0),
                            threads=threads, phase_field=pf)
     (x0, y0), (x1, y1) = SHEET
