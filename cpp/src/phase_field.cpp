@@ -86,46 +86,44 @@ void PhaseField<Dim>::gradient(const PhaseFieldContext<Dim>& ctx, const std::vec
 }
 
 template <int Dim>
-void PhaseField<Dim>::divergence(const PhaseFieldContext<Dim>& ctx,
-                                 const std::vector<PhaseGrad<Dim>>& vec, int K,
-                                 std::vector<Concentration>& out) {
-  gather_transposed<Dim>(ctx, rows_out_, out, [&vec, K](Index j, double, const Vec<Dim>& grad, Concentration& acc) {
-    for (int k = 0; k < K; ++k) acc[k] += grad.dot(vec[j].col(k));
-  });
-}
-
-template <int Dim>
-void PhaseField<Dim>::interpolation_transposed(const PhaseFieldContext<Dim>& ctx,
-                                               const std::vector<Concentration>& vals,
-                                               std::vector<Concentration>& out) {
-  gather_transposed<Dim>(ctx, rows_out_, out, [&vals](Index j, double N, const Vec<Dim>&, Concentration& acc) {
-    acc += N * vals[j];
-  });
-}
-
-template <int Dim>
-void PhaseField<Dim>::add_stabilization(const PhaseFieldParams& p, const PhaseFieldContext<Dim>& ctx,
-                                        const std::vector<Concentration>& c,
-                                        std::vector<Concentration>& out, const double* weight) {
-  // Nodal integration sees no gradient in a mode that is even about every particle (the
-  // zigzag c = (−1)^i: ∇c(x_i) = 0), so the gradient energy alone lets interfaces sharpen
-  // onto the lattice (measured: the 1D profile error grew from 0.019 to 0.060 between
-  // t = 0.2 and 1.5 at 64 cells). The penalty E_s = (σ κ / 2a²) Σ_i w_i (c_i − c^h(x_i))²,
-  // with c^h the MLS interpolant, charges such modes and is O(a²) for smooth c.
-  // Its gradient ∂E_s/∂c_l = (σκ/a²)(r_l − Σ_i N_l(x_i) r_i), r_i = w_i (c_i − c^h(x_i)), is
-  // added to out (in units of the κ term; gradient() must have filled interp_ from c).
-  // With `weight` (the mobility L_i), r_i = L_i w_i (c_i − c^h): the same penalty on the
-  // flux operator, whose zigzag mode is equally invisible (a step diffused pairwise,
-  // measured, without it).
-  const double stab = p.stabilization * ctx.inv_a * ctx.inv_a;
-  if (!(stab > 0.0)) return;
+void PhaseField<Dim>::apply_operator(const PhaseFieldParams& p, const PhaseFieldContext<Dim>& ctx,
+                                     const std::vector<Concentration>& q, int K, const double* scale,
+                                     std::vector<Concentration>& out) {
+  // out_l = Σ_j V_j s_j ∇N_l(x_j)·∇q(x_j) + (σ/a²)(r_l − Σ_j N_l(x_j) r_j),
+  //   r_j = s_j w_j (q_j − q^h(x_j)),  s_j = scale[j] (1 when null),
+  // i.e. the weak-form −∇·(s∇q) with its zigzag penalty, in one transposed gather; needs
+  // grad_ and interp_ of q from gradient().
+  //
+  // The penalty: nodal integration sees no gradient in a mode that is even about every
+  // particle (the zigzag q = (−1)^i has ∇q(x_i) = 0), so the gradient energy alone let
+  // interfaces sharpen onto the lattice (measured: the 1D profile error grew from 0.019
+  // to 0.060 between t = 0.2 and 1.5 at 64 cells), and the flux operator let a step
+  // diffuse pairwise, two columns at a time. E_s = (σ/2a²) Σ_j w_j (q_j − q^h(x_j))², with
+  // q^h the MLS interpolant, charges such modes and is O(a²) for smooth q; the term above
+  // is its gradient ∂E_s/∂q_l. It keeps both identities (Σ_l of it is 0, it is symmetric
+  // positive semidefinite), so conservation and the energy law stay exact.
   const Index n = ctx.n;
+  const double stab = p.stabilization * ctx.inv_a * ctx.inv_a;
+  flux_.resize(static_cast<size_t>(n));
   resid_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static)
-  for (Index i = 0; i < n; ++i) resid_[i] = (weight ? weight[i] : 1.0) * w_[i] * (c[i] - interp_[i]);
-  interpolation_transposed(ctx, resid_, back_);
+  for (Index j = 0; j < n; ++j) {
+    const double sj = scale ? scale[j] : 1.0;
+    flux_[j] = (ctx.V[j] * sj) * grad_[j];
+    resid_[j] = (stab * sj * w_[j]) * (q[j] - interp_[j]);
+  }
+  const std::vector<PhaseGrad<Dim>>& flux = flux_;
+  const std::vector<Concentration>& resid = resid_;
+  const bool penalty = stab > 0.0;
+  gather_transposed<Dim>(ctx, rows_out_, out,
+                         [&flux, &resid, K, penalty](Index j, double N, const Vec<Dim>& grad, Concentration& acc) {
+                           for (int k = 0; k < K; ++k) acc[k] += grad.dot(flux[j].col(k));
+                           if (penalty) acc -= N * resid[j];
+                         });
+  if (!penalty) return;
+  // resid_ carries σ/a²: out_l += r_l completes r_l − Σ_j N_l(x_j) r_j.
 #pragma omp parallel for schedule(static)
-  for (Index i = 0; i < n; ++i) out[i] += stab * (resid_[i] - back_[i]);
+  for (Index l = 0; l < n; ++l) out[l] += resid_[l];
 }
 
 template <int Dim>
@@ -135,11 +133,7 @@ void PhaseField<Dim>::rate(const PhaseFieldParams& p, const PhaseFieldContext<Di
   const int K = p.phases;
   // w_i μ_ik = w_i f'(c_ik) + κ Σ_j V_j ∇N_i(x_j)·∇c_k(x_j) + stabilization, minus β_i
   gradient(ctx, c, K);
-  flux_.resize(static_cast<size_t>(n));
-#pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n; ++j) flux_[j] = ctx.V[j] * grad_[j];
-  divergence(ctx, flux_, K, mu_);
-  add_stabilization(p, ctx, c, mu_);
+  apply_operator(p, ctx, c, K, nullptr, mu_);
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     double mean = 0.0;
@@ -154,12 +148,8 @@ void PhaseField<Dim>::rate(const PhaseFieldParams& p, const PhaseFieldContext<Di
   gradient(ctx, mu_, K);
   mobility_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static)
-  for (Index j = 0; j < n; ++j) {
-    mobility_[j] = mobility_of(p, c[j]);
-    flux_[j] = (ctx.V[j] * mobility_[j]) * grad_[j];
-  }
-  divergence(ctx, flux_, K, out);
-  add_stabilization(p, ctx, mu_, out, mobility_.data());
+  for (Index j = 0; j < n; ++j) mobility_[j] = mobility_of(p, c[j]);
+  apply_operator(p, ctx, mu_, K, mobility_.data(), out);
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) out[i] *= -1.0 / w_[i];
 }
@@ -232,11 +222,7 @@ void PhaseField<Dim>::refresh_spectrum(const PhaseFieldParams& p, const PhaseFie
     norm = std::sqrt(norm);
     for (Index i = 0; i < n; ++i) v[i][0] = probe[i] / norm;
     gradient(ctx, v, 1);
-    flux_.resize(static_cast<size_t>(n));
-#pragma omp parallel for schedule(static)
-    for (Index j = 0; j < n; ++j) flux_[j] = ctx.V[j] * grad_[j];
-    divergence(ctx, flux_, 1, Pv);
-    add_stabilization(p, ctx, v, Pv);
+    apply_operator(p, ctx, v, 1, nullptr, Pv);
     double rq = 0.0;  // <v, P v>_w = Σ_i v_i (Gᵀ V G v)_i
     for (Index i = 0; i < n; ++i) { rq += v[i][0] * Pv[i][0]; probe[i] = Pv[i][0] / w_[i]; }
     lambda = std::max(lambda, rq);
@@ -260,8 +246,10 @@ int PhaseField<Dim>::advance(const PhaseFieldParams& p, const PhaseFieldContext<
   weights(p, ctx);
   const double dt_euler = euler_dt(p);
   int evaluations = 0;
-  // A step already below the explicit limit needs one Euler evaluation, not two RKL2 stages.
-  if (p.integrator == PhaseIntegrator::Euler || dt <= dt_euler) {
+  // A step far below the explicit limit is accurate with one Euler evaluation instead of
+  // two RKL2 stages (Euler's error grows with λΔt: at the limit itself, RKL2's two stages
+  // were 2.4× closer to a fine reference in the 2D ctest).
+  if (p.integrator == PhaseIntegrator::Euler || dt <= 0.25 * dt_euler) {
     const int sub = std::max(1, static_cast<int>(std::ceil(dt / dt_euler * (1.0 - 1e-12))));
     const double h = dt / sub;
     for (int k = 0; k < sub; ++k) {

@@ -9,7 +9,7 @@
 // Galerkin weak form with nodal integration, test and trial functions N_i (see the .cpp):
 //   w_i μ_ik = w_i f'(c_ik) + κ Σ_j V_j ∇N_i(x_j)·∇c_k(x_j)
 //   w_i ∂c_ik/∂t = − Σ_j V_j L_j ∇N_i(x_j)·∇μ_k(x_j),    ∇q(x_j) = Σ_l q_l ∇N_l(x_j)
-// (both operators with a consistent O(a²) penalty on the zigzag mode, see the .cpp)
+// (both operators with a consistent O(a²) penalty on the zigzag mode: apply_operator)
 // with the weight w_i = V0_i (the rest volume; see weights() for why not the row sum
 // Σ_j N_i(x_j) V_j). Decision:
 // DESIGN.md writes the f' term as Σ_j N_i(x_j) f'(c_j) V_j; we lump it to w_i f'(c_i),
@@ -60,7 +60,7 @@ struct PhaseFieldParams {
   Mobility mobility_model = Mobility::Degenerate;
   PhaseIntegrator integrator = PhaseIntegrator::Rkl2;
   // σ of the zigzag-mode penalty (σκ/2a²) Σ_i w_i (c_i − c^h(x_i))² added to E_h (see
-  // add_stabilization in the .cpp); 0 is the plain nodal-integration energy.
+  // apply_operator in the .cpp); 0 is the plain nodal-integration energy.
   double stabilization = 1.0;
   double safety = 0.45;              // fraction of the forward-Euler limit 2/λ_max used
 };
@@ -141,18 +141,14 @@ class PhaseField {
             const std::vector<Concentration>& c, std::vector<Concentration>& out);
   // grad[j] = Σ_l q_l ∇N_l(x_j) for the particles j, q extended to ghosts by their source.
   void gradient(const PhaseFieldContext<Dim>& ctx, const std::vector<Concentration>& q, int K);
-  // out[i] = Σ_j ∇N_i(x_j)ᵀ vec[j] over particles j, ghost rows folded into their source.
-  void divergence(const PhaseFieldContext<Dim>& ctx, const std::vector<PhaseGrad<Dim>>& vec,
-                  int K, std::vector<Concentration>& out);
-  void interpolation_transposed(const PhaseFieldContext<Dim>& ctx, const std::vector<Concentration>& vals,
-                                std::vector<Concentration>& out);
-  void add_stabilization(const PhaseFieldParams& p, const PhaseFieldContext<Dim>& ctx,
-                         const std::vector<Concentration>& c, std::vector<Concentration>& out,
-                         const double* weight = nullptr);
+  // Weak-form −∇·(s ∇q) plus the zigzag penalty, ghost rows folded (see the .cpp).
+  void apply_operator(const PhaseFieldParams& p, const PhaseFieldContext<Dim>& ctx,
+                      const std::vector<Concentration>& q, int K, const double* scale,
+                      std::vector<Concentration>& out);
   void clip(std::vector<Concentration>& c, int K);
 
   std::vector<double> w_, mobility_;
-  std::vector<Concentration> qw_, interp_, resid_, back_, mu_, rate0_, rate1_, y0_, y1_, y2_, rows_out_;
+  std::vector<Concentration> qw_, interp_, resid_, mu_, rate0_, rate1_, y0_, y1_, y2_, rows_out_;
   std::vector<PhaseGrad<Dim>> grad_, flux_;
   double lambda_p_ = 0.0;
   int last_evaluations_ = 0;
