@@ -13,6 +13,8 @@ import mlsrk
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
 PLASTICITY_EXAMPLES = {"snowball", "sand_column_collapse", "plastic_impact", "softening_front"}
+# Run by tests/test_examples_phase_field.py.
+PHASE_FIELD_EXAMPLES = {"mixture_dam_break", "starch_dissolution", "wet_paper_tear", "biscuit_dunk"}
 
 # Tiny settings per example: a few dozen to a few hundred particles, a few hundred steps.
 TINY = {
@@ -33,7 +35,7 @@ def load(name):
 
 def test_every_example_is_listed():
     scripts = {p.stem for p in EXAMPLES.glob("*.py") if not p.stem.startswith("_")}
-    scripts -= PLASTICITY_EXAMPLES  # run by test_examples_plasticity.py
+    scripts -= PLASTICITY_EXAMPLES | PHASE_FIELD_EXAMPLES  # run by their own test files
     assert scripts == set(TINY), f"examples without a tiny setting (or stale entries): {scripts ^ set(TINY)}"
 
 
