@@ -128,3 +128,81 @@ def test_several_collider_centers():
                                  'centers = [[0.3, 0.35], [0.4, 0.35]]'), "c.toml")
     assert len(s.colliders[0]["shapes"]) == 2
     assert len(s.build()._colliders) == 2
+
+
+MIXED = """
+dim = 2
+spacing = 0.05
+end_time = 0.02
+
+[domain]
+lo = [0, 0]
+hi = [0.6, 0.4]
+
+[materials.sand]
+type = "Sand"
+
+[materials.water]
+type = "Fluid"
+density = 1000.0
+bulk_modulus = 2e5
+
+[materials.wet_sand]
+type = "Mixture"
+phases = ["sand", "water"]
+rule = "linear"
+
+[phase_field]
+kappa = 1e-6
+mobility = 0.05
+free_energy = "quadratic"
+mobility_model = "constant"
+
+[[bodies]]
+material = "wet_sand"
+shape = "box"
+lo = [0, 0]
+hi = [0.3, 0.2]
+concentration = [1, 0]
+
+[[bodies]]
+material = "wet_sand"
+shape = "box"
+lo = [0.3, 0]
+hi = [0.6, 0.2]
+concentration = [0, 1]
+"""
+
+
+def test_mixture_and_phase_field_from_a_scene_file():
+    scene = parse_scene(MIXED, "mixed.toml")
+    sim = scene.build()
+    assert isinstance(sim.phase_field, mlsrk.PhaseField) and sim.phase_field.kappa == 1e-6
+    totals0 = sim.phase_field_totals()
+    np.testing.assert_allclose(totals0, [0.06, 0.06])
+    sim.advance(scene.end_time)
+    np.testing.assert_allclose(sim.phase_field_totals(), totals0, rtol=1e-12)
+    assert sim.timings["phase_field"] > 0
+    near = np.abs(sim.positions[:, 0] - 0.3) < 0.05  # the columns beside the interface mixed
+    assert np.all((sim.concentrations[near, 1] > 0.1) & (sim.concentrations[near, 1] < 0.9))
+
+
+@pytest.mark.parametrize("edit,key,words", [
+    (lambda s: s.replace('phases = ["sand", "water"]', 'phases = ["sand", "oil"]'),
+     "materials.wet_sand.phases", "unknown phase material 'oil'"),
+    (lambda s: s.replace("kappa = 1e-6\n", ""), "phase_field.kappa", "missing"),
+    (lambda s: s.replace("mobility = 0.05", "mobility = -1.0"), "phase_field.mobility", "mobility"),
+    (lambda s: s.replace('free_energy = "quadratic"', 'free_energy = "quadratic"\nwidth = 3'),
+     "phase_field.width", "unknown key"),
+    (lambda s: s.replace("concentration = [0, 1]", "concentration = [0.5, 0.6]"),
+     "bodies[1].concentration", "sum to 1"),
+    (lambda s: s.replace('material = "wet_sand"\nshape = "box"\nlo = [0, 0]',
+                         'material = "water"\nshape = "box"\nlo = [0, 0]'),
+     "bodies[0].concentration", "only for Mixture"),
+])
+def test_mixture_scene_errors(tmp_path, edit, key, words):
+    text = edit(MIXED)
+    assert text != MIXED
+    err, msg = _err(tmp_path, text)
+    assert err.key == key, msg
+    assert words in msg, msg

@@ -12,8 +12,8 @@ namespace {
 // rows, only around strongly curved obstacles) are added serially, so the result does
 // not depend on the thread count.
 template <int Dim, class Term>
-void gather_transposed(const PhaseFieldContext<Dim>& ctx, std::vector<Concentration>& row_buf,
-                       std::vector<Concentration>& out, Term term) {
+void gather_transposed(const PhaseFieldContext<Dim>& ctx, const std::vector<PairValue<Dim>>* table,
+                       std::vector<Concentration>& row_buf, std::vector<Concentration>& out, Term term) {
   const Index n = ctx.n, rows = ctx.rows;
   const NeighborList& nb = *ctx.neighbors;
   row_buf.resize(static_cast<size_t>(rows));
@@ -23,6 +23,11 @@ void gather_transposed(const PhaseFieldContext<Dim>& ctx, std::vector<Concentrat
     for (Index s = nb.offsets[l]; s < nb.offsets[l + 1]; ++s) {
       const Index j = nb.indices[s];
       if (j >= n) continue;  // quadrature over the particles only
+      if (table) {
+        const PairValue<Dim>& v = (*table)[s];
+        term(j, v[0], Vec<Dim>(v.template tail<Dim>()), acc);
+        continue;
+      }
       const Vec<Dim> r = ctx.domain->displacement(ctx.x[j], ctx.x[l]) * ctx.inv_a;  // (x_l − x_j)/a
       Vec<Dim> grad;
       const double N = shape_pair<Dim>(ctx.cache->b[j], ctx.cache->db[j], r, ctx.V[l], ctx.inv_a, grad);
@@ -45,6 +50,39 @@ void gather_transposed(const PhaseFieldContext<Dim>& ctx, std::vector<Concentrat
   }
 }
 }  // namespace
+
+template <int Dim>
+void PhaseField<Dim>::prepare(const PhaseFieldContext<Dim>& ctx) {
+  // N and ∇N of every neighbor pair, once per step, for every gather of the step (4 per
+  // evaluation, up to 64 evaluations per RKL2 super-step). fwd_[s]: row j, neighbor l,
+  // N_l(x_j); bwd_[s]: row l, neighbor j (a particle), N_l(x_j) again, seen from the other
+  // end. Skipped above kPairCacheBytes (3D, millions of particles): computed on the fly.
+  const NeighborList& nb = *ctx.neighbors;
+  const Index n = ctx.n, rows = ctx.rows, slots = nb.offsets[rows];
+  cached_ = 2.0 * static_cast<double>(slots) * sizeof(PairValue<Dim>) <= kPairCacheBytes;
+  if (!cached_) return;
+  fwd_.resize(static_cast<size_t>(nb.offsets[n]));
+  bwd_.resize(static_cast<size_t>(slots));
+#pragma omp parallel for schedule(static)
+  for (Index j = 0; j < n; ++j)
+    for (Index s = nb.offsets[j]; s < nb.offsets[j + 1]; ++s) {
+      const Index l = nb.indices[s];
+      const Vec<Dim> r = ctx.domain->displacement(ctx.x[j], ctx.x[l]) * ctx.inv_a;  // (x_l − x_j)/a
+      Vec<Dim> grad;
+      fwd_[s][0] = shape_pair<Dim>(ctx.cache->b[j], ctx.cache->db[j], r, ctx.V[l], ctx.inv_a, grad);
+      fwd_[s].template tail<Dim>() = grad;
+    }
+#pragma omp parallel for schedule(static)
+  for (Index l = 0; l < rows; ++l)
+    for (Index s = nb.offsets[l]; s < nb.offsets[l + 1]; ++s) {
+      const Index j = nb.indices[s];
+      if (j >= n) continue;
+      const Vec<Dim> r = ctx.domain->displacement(ctx.x[j], ctx.x[l]) * ctx.inv_a;  // (x_l − x_j)/a
+      Vec<Dim> grad;
+      bwd_[s][0] = shape_pair<Dim>(ctx.cache->b[j], ctx.cache->db[j], r, ctx.V[l], ctx.inv_a, grad);
+      bwd_[s].template tail<Dim>() = grad;
+    }
+}
 
 template <int Dim>
 void PhaseField<Dim>::weights(const PhaseFieldParams& /*p*/, const PhaseFieldContext<Dim>& ctx) {
@@ -74,9 +112,15 @@ void PhaseField<Dim>::gradient(const PhaseFieldContext<Dim>& ctx, const std::vec
     const NeighborList& nb = *ctx.neighbors;
     for (Index s = nb.offsets[j]; s < nb.offsets[j + 1]; ++s) {
       const Index l = nb.indices[s];
-      const Vec<Dim> r = ctx.domain->displacement(ctx.x[j], ctx.x[l]) * ctx.inv_a;  // (x_l − x_j)/a
+      double N;
       Vec<Dim> grad;
-      const double N = shape_pair<Dim>(ctx.cache->b[j], ctx.cache->db[j], r, ctx.V[l], ctx.inv_a, grad);
+      if (cached_) {
+        N = fwd_[s][0];
+        grad = fwd_[s].template tail<Dim>();
+      } else {
+        const Vec<Dim> r = ctx.domain->displacement(ctx.x[j], ctx.x[l]) * ctx.inv_a;  // (x_l − x_j)/a
+        N = shape_pair<Dim>(ctx.cache->b[j], ctx.cache->db[j], r, ctx.V[l], ctx.inv_a, grad);
+      }
       for (int k = 0; k < K; ++k) G.col(k) += qw_[l][k] * grad;
       h += N * qw_[l];
     }
@@ -115,7 +159,7 @@ void PhaseField<Dim>::apply_operator(const PhaseFieldParams& p, const PhaseField
   const std::vector<PhaseGrad<Dim>>& flux = flux_;
   const std::vector<Concentration>& resid = resid_;
   const bool penalty = stab > 0.0;
-  gather_transposed<Dim>(ctx, rows_out_, out,
+  gather_transposed<Dim>(ctx, cached_ ? &bwd_ : nullptr, rows_out_, out,
                          [&flux, &resid, K, penalty](Index j, double N, const Vec<Dim>& grad, Concentration& acc) {
                            for (int k = 0; k < K; ++k) acc[k] += grad.dot(flux[j].col(k));
                            if (penalty) acc -= N * resid[j];

@@ -127,9 +127,15 @@ template <int Dim>
 void Solver<Dim>::phase_field_pass(double dt) {
   PassTimer timer(timings_[kPhaseField]);
   const PhaseFieldContext<Dim> ctx = phase_context();
-  // The spectrum estimate follows the particle set: renewed when storage is reordered.
+  phase_.prepare(ctx);
+  // The spectrum estimate follows the particle set: renewed when storage is reordered, or
+  // 10× less often while the steps stay below a tenth of the explicit limit (there it only
+  // decides that one Euler evaluation suffices; 30 power iterations every 50 steps cost a
+  // third of the phase-field pass in the mixture dam break).
   const Index interval = params_.reorder_interval > 0 ? params_.reorder_interval : 50;
-  if (steps_ % interval == 0 || !(phase_.laplacian_radius() > 0.0)) phase_.refresh_spectrum(phase_params_, ctx);
+  const bool far_below = phase_.laplacian_radius() > 0.0 && dt < 0.1 * phase_.euler_dt(phase_params_);
+  if (!(phase_.laplacian_radius() > 0.0) || steps_ % (far_below ? 10 * interval : interval) == 0)
+    phase_.refresh_spectrum(phase_params_, ctx);
   phase_.advance(phase_params_, ctx, p_.c, dt);
 }
 
@@ -143,6 +149,7 @@ void Solver<Dim>::prepare_neighborhoods() {
 template <int Dim>
 double Solver<Dim>::phase_field_energy() {
   prepare_neighborhoods();
+  phase_.prepare(phase_context());
   return phase_.energy(phase_params_, phase_context(), p_.c);
 }
 
@@ -157,6 +164,7 @@ double Solver<Dim>::phase_field_dt() {
   prepare_neighborhoods();
   // A diagnostic: the estimate the steps use is left as it was (restarts stay exact).
   const double kept = phase_.laplacian_radius();
+  phase_.prepare(phase_context());
   phase_.refresh_spectrum(phase_params_, phase_context());
   const double dt = phase_.euler_dt(phase_params_);
   phase_.set_laplacian_radius(kept);

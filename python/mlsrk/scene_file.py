@@ -30,6 +30,16 @@ parentheses)::
     density = 1000.0             # ... and any added later; the other keys are that
     bulk_modulus = 2.0e6         # class's parameters (see its docstring)
 
+    [materials.wet_sand]         # a Mixture names its phases among the other materials
+    type = "Mixture"
+    phases = ["sand", "water"]
+    rule = "linear"
+
+    [phase_field]                # optional: Cahn–Hilliard evolution of the concentrations
+    kappa = 1e-6                 # keys of mlsrk.PhaseField (kappa and mobility required)
+    mobility = 0.05
+    free_energy = "quadratic"
+
     [[bodies]]                   # one table per body filled with particles
     material = "water"           # a name from [materials], required
     shape = "box"                # box (lo, hi), sphere (center, radius), cylinder
@@ -40,6 +50,7 @@ parentheses)::
     jitter = 0.0                 # lattice jitter in spacings, [0, 0.5)
     seed = 0
     kinematic = false            # moves with its initial velocity forever
+    concentration = [1, 0]       # Mixture materials: initial phase fractions (Σ = 1)
 
     [[colliders]]                # obstacles
     shape = "sphere"             # plane (point, normal), box (lo, hi), sphere (center or
@@ -106,7 +117,8 @@ def material_types() -> dict:
     out = {}
     for name in getattr(mlsrk, "__all__", dir(mlsrk)):
         obj = getattr(mlsrk, name, None)
-        if isinstance(obj, type) and dataclasses.is_dataclass(obj) and hasattr(obj, "to_core"):
+        if (isinstance(obj, type) and dataclasses.is_dataclass(obj) and hasattr(obj, "to_core")
+                and name != "PhaseField"):
             out[name] = obj
     out.update(_REGISTERED)
     return out
@@ -284,7 +296,8 @@ class Scene:
         for b in self.bodies:
             try:
                 group = sim.add(b["shape"], self.materials[b["material"]], velocity=b["velocity"],
-                                jitter=b["jitter"], seed=b["seed"], kinematic=b["kinematic"])
+                                jitter=b["jitter"], seed=b["seed"], kinematic=b["kinematic"],
+                                concentration=b["concentration"])
             except ValueError as e:
                 raise SceneError(self.file, b["key"], str(e)) from None
             if b["hydrostatic"]:
@@ -377,10 +390,31 @@ def parse_scene(text: str, file: str = "<scene>") -> Scene:
 
     mats = top.table("materials", required=True)
     materials = {}
-    for mname in mats.data:
-        materials[mname] = _material(mats, mname)
+    mixtures = [m for m in mats.data if isinstance(mats.data[m], dict) and mats.data[m].get("type") == "Mixture"]
+    for mname in [m for m in mats.data if m not in mixtures] + mixtures:  # phases first
+        materials[mname] = _material(mats, mname, materials)
     if not materials:
         raise mats.error(None, "expected at least one material table ([materials.NAME])")
+
+    phase_field = None
+    pft = top.table("phase_field")
+    if pft is not None:
+        from .phase_field import PhaseField
+        params = {f.name for f in dataclasses.fields(PhaseField)}
+        kwargs = {}
+        for k in pft.data:
+            if k not in params:
+                raise pft.error(k, f"unknown key (allowed: {', '.join(sorted(params))})")
+            kwargs[k] = pft.raw(k)
+        for k in ("kappa", "mobility"):
+            if k not in kwargs:
+                raise pft.error(k, "missing (required)")
+        try:
+            phase_field = PhaseField(**kwargs)
+        except (ValueError, TypeError) as e:
+            key = str(e).split()[0] if str(e) else None
+            raise pft.error(key if key in params else None, str(e)) from None
+        solver["phase_field"] = phase_field
 
     bodies = [_body(t, dim, materials, file) for t in top.tables("bodies")]
     if not bodies:
@@ -407,7 +441,7 @@ FIELDS = ("velocity", "material", "pressure", "J", "volume", "stress", "id")
 COLORS = ("material", "speed", "pressure", "concentration")
 
 
-def _material(mats: _Table, name: str):
+def _material(mats: _Table, name: str, defined: dict | None = None):
     t = mats.table(name)
     types = material_types()
     tname = t.string("type")
@@ -425,7 +459,14 @@ def _material(mats: _Table, name: str):
                              f"{', '.join(params)})")
         ann = str(params[k].type)
         v = t.raw(k)
-        if ann == "bool":
+        if tname == "Mixture" and k == "phases":
+            names = t.strings(k)
+            unknown = [m for m in names if m not in (defined or {}) or m == name]
+            if unknown:
+                raise t.error(k, f"unknown phase material {unknown[0]!r}; phases name other "
+                                 f"(non-mixture) materials of [materials]: {', '.join(defined or {})}")
+            v = tuple(defined[m] for m in names)
+        elif ann == "bool":
             v = t.boolean(k)
         elif ann in ("float", "int"):
             v = t.number(k, integer=(ann == "int"))
@@ -508,9 +549,19 @@ def _body(t: _Table, dim: int, materials: dict, file: str) -> dict:
     }
     if body["jitter"] >= 0.5:
         raise t.error("jitter", f"expected a number in [0, 0.5), got {body['jitter']!r}")
+    body["concentration"] = None
     if t.has("concentration"):
-        raise t.error("concentration", "initial concentrations need the phase-field solver, "
-                                       "which this version of mlsrk does not have yet")
+        from .materials import Mixture, concentration_vector
+        m = materials[mat]
+        if not isinstance(m, Mixture):
+            raise t.error("concentration", f"only for Mixture materials; {mat!r} is a "
+                                           f"{type(m).__name__}")
+        c = t.vector("concentration", m.num_phases)
+        try:
+            concentration_vector(c, m.num_phases)
+        except ValueError as e:
+            raise t.error("concentration", str(e)) from None
+        body["concentration"] = c
     t.done()
     return body
 

@@ -108,10 +108,18 @@ struct PhaseFieldContext {
 
 // Per-phase gradients at a point: column k is ∇c_k.
 template <int Dim> using PhaseGrad = Eigen::Matrix<double, Dim, kMaxPhases>;
+// (N, ∇N) of one neighbor pair.
+template <int Dim> using PairValue = Eigen::Matrix<double, Dim + 1, 1>;
+// Largest memory for the per-step pair table (beyond it pairs are recomputed per gather).
+constexpr double kPairCacheBytes = 1.0e9;
 
 template <int Dim>
 class PhaseField {
  public:
+  // Tabulates the shape functions of every pair of ctx for the following calls; the
+  // solver calls it whenever the neighborhoods changed (each step). Every other call
+  // reads the table when there is one.
+  void prepare(const PhaseFieldContext<Dim>& ctx);
   // Advances c (one entry per particle) over dt with the configured integrator; returns
   // the number of evaluations of the right-hand side (the cost).
   int advance(const PhaseFieldParams& p, const PhaseFieldContext<Dim>& ctx,
@@ -150,6 +158,8 @@ class PhaseField {
   std::vector<double> w_, mobility_;
   std::vector<Concentration> qw_, interp_, resid_, mu_, rate0_, rate1_, y0_, y1_, y2_, rows_out_;
   std::vector<PhaseGrad<Dim>> grad_, flux_;
+  std::vector<PairValue<Dim>> fwd_, bwd_;
+  bool cached_ = false;
   double lambda_p_ = 0.0;
   int last_evaluations_ = 0;
   double clipped_ = 0.0;
