@@ -3,6 +3,8 @@
 profile   A flat double-well interface pair in a periodic strip relaxes to the analytic
           c = ½[tanh((x−¼)/ℓ) − tanh((x−¾)/ℓ)], ℓ = √(2κ/A); max and mean errors against
           resolution, and the observed order.
+jittered  The same relaxation (one interface) on particles jittered by ±0.25Δx between
+          slip walls, degenerate mobility.
 steps     The large-step option (RKL2 super-steps) against the plain explicit update
           (forward Euler substeps at the stability limit) on the same relaxation: error
           relative to a fine explicit reference, right-hand-side evaluations and wall time.
@@ -11,7 +13,7 @@ spinodal  Spinodal decomposition of c = ½ + noise on a periodic lattice: charac
           free energy E_h(t), conservation and bounds. Late-time coarsening in
           Cahn–Hilliard with constant mobility goes as t^{1/3} (Lifshitz–Slyozov).
 
-    python benchmarks/phase_field.py [profile] [steps] [spinodal] [--quick]
+    python benchmarks/phase_field.py [profile] [jittered] [steps] [spinodal] [--quick]
 """
 
 from __future__ import annotations
@@ -83,6 +85,36 @@ def case_profile(quick):
         b["order_mean"] = float(np.log(a["mean_error"] / b["mean_error"]) / np.log(2))
         print(f"profile  order {a['cells']}->{b['cells']}: max {b['order_max']:.2f}, mean {b['order_mean']:.2f}")
     print("wrote", write_json("phase_field_profile.json", records))
+    return records
+
+
+def case_jittered(quick):
+    """One interface in a strip with slip walls (ghosts fold into their sources), particles
+    jittered by up to ±0.25Δx, degenerate mobility, relaxed from a tanh twice too wide."""
+    records = []
+    for nx in ((32, 64) if quick else (32, 64, 128)):
+        pf = mlsrk.PhaseField(kappa=KAPPA, mobility=MOB, barrier=A, mobility_model="degenerate")
+        dx = 1.0 / nx
+        sim = mlsrk.Simulation(2, dx, ((0, 0), (1, 6 * dx)), periodic=(False, True), gravity=(0, 0),
+                               walls="slip", phase_field=pf, threads=1)
+        ell = pf.interface_width
+        half = lambda x, w: 0.5 * (1 + np.tanh((x - 0.5) / w))
+        sim.add(mlsrk.Box((0, 0), (1, 6 * dx)), mlsrk.Mixture((WATER, WATER)), kinematic=True,
+                jitter=0.25, concentration=lambda x: np.stack([half(x[:, 0], 2 * ell),
+                                                               1 - half(x[:, 0], 2 * ell)], 1))
+        total0 = sim.phase_field_totals()
+        wall, ev, steps = run_strip(sim, 4e-3, 0.3)
+        err = np.abs(sim.concentrations[:, 0] - half(sim.positions[:, 0], ell))
+        rec = dict(case="phase_field_profile_jittered", dim=2, cells=nx, particles=sim.num_particles,
+                   jitter=0.25, steps=steps, evaluations=ev, threads=1, wall_seconds=wall,
+                   metric="max |c - c_tanh| at t = 0.3", max_error=float(err.max()),
+                   mean_error=float(err.mean()),
+                   conservation=float(np.abs(sim.phase_field_totals() - total0).max() / total0.sum()),
+                   commit=commit())
+        records.append(rec)
+        print(f"jittered cells {nx:4d}  max err {rec['max_error']:.3e}  mean err {rec['mean_error']:.3e}  "
+              f"|Δ total|/total {rec['conservation']:.1e}  wall {wall:6.2f} s", flush=True)
+    print("wrote", write_json("phase_field_profile_jittered.json", records))
     return records
 
 
@@ -192,11 +224,12 @@ def case_spinodal(quick):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("cases", nargs="*", default=["profile", "steps", "spinodal"])
+    ap.add_argument("cases", nargs="*", default=["profile", "jittered", "steps", "spinodal"])
     ap.add_argument("--quick", action="store_true", help="small sizes (a minute)")
     args = ap.parse_args(argv)
     for name in args.cases:
-        {"profile": case_profile, "steps": case_steps, "spinodal": case_spinodal}[name](args.quick)
+        {"profile": case_profile, "jittered": case_jittered, "steps": case_steps,
+         "spinodal": case_spinodal}[name](args.quick)
     return 0
 
 
