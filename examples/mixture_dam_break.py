@@ -45,7 +45,7 @@ def build(resolution: float = 1.0, threads: int | None = None) -> mlsrk.Simulati
     mix = mlsrk.Mixture((water, syrup), rule="geometric")
     pf = mlsrk.PhaseField(kappa=1e-9, mobility=1e-3, barrier=1.0, free_energy="quadratic",
                           mobility_model="constant")
-    sim = mlsrk.Simulation(dim=2, spacing=dx, domain=TANK, walls="slip", threads=threads,
+    sim = mlsrk.Simulation(dim=2, spacing=dx, domain=TANK, walls="separate", threads=threads,
                            phase_field=pf)
     sim.add(mlsrk.Box((0.0, 0.0), (WIDTH, HEIGHT)), mix,
             concentration=lambda x: np.where(x[:, :1] < 0.5 * WIDTH, [1.0, 0.0], [0.0, 1.0]))

@@ -14,7 +14,7 @@ from mlsrk.render import render_png
 from mlsrk.runner import run_scene
 
 MOMENT = {"default": 0.6, "dam_break_2d": 0.4, "dam_break_3d": 0.4, "elastic_block_drop": 0.3,
-          "elastic_into_fluid": 0.3, "galton_board": 0.6}
+          "elastic_into_fluid": 0.3, "galton_board": 0.6, "mixture_dam_break": 0.4}
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
