@@ -202,6 +202,9 @@ def _cmd_info(args) -> int:
         for i, m in enumerate(at.get("materials") or []):
             label = names[i] if i < len(names) else f"material {i}"
             print(f"material {i}  {label}: {m.get('type')} ({_fmt_params(m)})")
+        pf = at.get("phase_field")
+        if pf:
+            print(f"phase field {_fmt_params(pf)}")
         cols = at.get("colliders") or []
         if cols:
             kinds = {}
