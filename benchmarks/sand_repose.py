@@ -13,6 +13,28 @@ Three measurements per φ, all on a sticky (rough) floor:
   material is rate-independent (no μ(I) rheology), so the flowing layer keeps the speed
   it gained on the steep part and runs out past the static limit; the heap's core stays
   at ≈ φ under a run-out layer (see the plot).
+- poured (lifted gate, the classic quasi-static test): a column of sand 0.15 m wide and
+  0.25 m tall stands between two frictionless walls on the sticky floor; the walls lift at
+  v = 0.02 m/s (v/√(gH) ≈ 0.013) to 0.2 m, so sand leaves under their lower edges at a rate
+  set by the gap and builds a heap on both sides, then settles 0.5 s. A hopper (a bin with
+  a floor orifice of Box colliders, the grains falling onto the floor) was tried first: the
+  falling stream breaks up into single particles, which bounce off the floor and the heap
+  and scatter over the domain (dx = 0.01, orifice 3 dx), so there is no pile to fit; the
+  lifted gate feeds the heap without a free fall. Besides the angle this case reports the
+  heap's packing: rest volume of its particles over the area under its surface profile
+  (1 for a heap as dense as the initial lattice). Run with --cases poured; writes
+  sand_repose_poured.json/png. Measured (flank mean, dx = 0.01 / 0.005): φ = 20°: 17.0° /
+  15.9°; 30°: 24.7° / 25.3°; 40°: 40.4° / 35.4°, i.e. 15–20 % below φ except 40° at
+  dx = 0.01, and not converged at 40°. It does NOT match φ within ±10 %, so there is no
+  test of it. Not a dynamic overshoot: at φ = 30°, dx = 0.01, other columns (0.1 × 0.3 m
+  at v = 0.05 and 0.02, 0.2 × 0.15 m at 0.02 and 0.005 m/s) all gave 23–25°, with a
+  quasi-static lift (KE ~1e-4 J) as low as a fast one. The heaps end 1.4–1.7 times denser
+  than the initial lattice (packing above) while det F stays ≈ 1 and the particle volumes
+  even grow: particles that have flowed crowd together without the stress seeing it, so
+  the flowing flanks end lower than the material's friction would hold them (a heap
+  compacted vertically by 1.7 has tan θ / 1.7). The slump above loses area the same way
+  (−19 % by 1.5 s at dx = 0.005), so this, not the missing μ(I), may be what keeps both
+  low; it is in the core (cpp/), not looked into here.
 Flank angles are fitted to the free surface between 20% and 80% of the final peak height.
 With the cone matched to Mohr–Coulomb in plane strain (α = sin φ/√2, before this
 benchmark's commit) the sliding friction was sin φ, not tan φ (0.500 at φ = 30°), because
@@ -77,6 +99,47 @@ def flank_angles(x, xc, dx):
     return angles
 
 
+def profile_area(x, dx):
+    """Area under the free surface (column tops over bins of 2 dx, as in flank_angles)."""
+    bins = np.arange(x[:, 0].min(), x[:, 0].max() + 2 * dx, 2 * dx)
+    idx = np.digitize(x[:, 0], bins)
+    h = np.array([x[idx == i, 1].max() + dx / 2 if np.any(idx == i) else 0.0
+                  for i in range(1, len(bins))])
+    return float(h.sum() * 2 * dx)
+
+
+def poured(phi: float, *, dx: float = 0.005, half_width: float = 0.075, height: float = 0.25,
+           lift_speed: float = 0.02, lift: float = 0.2, settle: float = 0.5, W: float = 1.2,
+           threads: int = 1, log=None):
+    """Lifted-gate pile: a column (2 half_width × height) of sand between two frictionless
+    slip walls on a sticky floor; the walls rise at lift_speed by `lift`, the sand runs out
+    under them and heaps up on both sides; then `settle` s at rest. Returns (flank angles
+    (deg), packing (rest volume / area under the surface profile), simulation)."""
+    xc, t = W / 2, 0.02
+    H = height + 0.1
+    sim = mlsrk.Simulation(dim=2, spacing=dx, domain=((0, 0), (W, H)), walls="sticky",
+                           threads=threads)
+    for lo, hi in (((xc - half_width - t, 0.0), (xc - half_width, height + 0.05)),
+                   ((xc + half_width, 0.0), (xc + half_width + t, height + 0.05))):
+        sim.add_collider(mlsrk.Box(lo, hi), contact="slip", friction=0.0,
+                         velocity=(0.0, lift_speed))
+    sim.add(mlsrk.Box((xc - half_width, 0.0), (xc + half_width, height)),
+            mlsrk.Sand(friction_angle=phi))
+    T = lift / lift_speed + settle
+    for tt in np.arange(1.0, T + 1e-9, 1.0):
+        sim.advance(min(tt, T))
+        if log:
+            log(f"  φ = {phi:g}°, dx = {dx:g}: t = {sim.time:.1f} s, gate at "
+                f"{lift_speed * sim.time:.3f} m, flanks "
+                f"{np.round(flank_angles(sim.positions, xc, dx), 1)}, "
+                f"KE {sim.kinetic_energy():.1e} J")
+    if sim.time < T:
+        sim.advance(T)
+    x = sim.positions
+    packing = float(sim.rest_volumes.sum() / profile_area(x, dx))
+    return flank_angles(x, xc, dx), packing, sim
+
+
 def slide(phi: float, theta: float, *, dx: float = 0.005, thickness: float = 0.08,
           u0: float = 0.6, threads: int = 1):
     """Sliding friction μ of a sand layer on a slope θ (deg) from the deceleration of its
@@ -133,7 +196,14 @@ def main(argv=None) -> int:
     ap.add_argument("--spacing", type=float, default=0.005)
     ap.add_argument("--until", type=float, default=2.0, help="settling time of the slump (s)")
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--cases", choices=["slide-static-slump", "poured"],
+                    default="slide-static-slump")
+    ap.add_argument("--lift-speed", type=float, default=0.02, help="poured: gate speed (m/s)")
+    ap.add_argument("--spacings", type=float, nargs="+", default=[0.01, 0.005],
+                    help="poured: resolutions")
     args = ap.parse_args(argv)
+    if args.cases == "poured":
+        return main_poured(args)
     records, finals = [], []
     base = {"dim": 2, "threads": args.threads, "commit": commit()}
     for phi in args.angles:
@@ -199,6 +269,64 @@ def main(argv=None) -> int:
     fig.tight_layout()
     png = os.path.join(OUT, "sand_repose.png")
     fig.savefig(png, dpi=120)
+    print(f"wrote {path} and {png}")
+    return 0
+
+
+def main_poured(args) -> int:
+    records, finals = [], {}
+    base = {"dim": 2, "threads": args.threads, "commit": commit()}
+    for dx in args.spacings:
+        for phi in args.angles:
+            t0 = time.perf_counter()
+            angles, packing, sim = poured(phi, dx=dx, lift_speed=args.lift_speed,
+                                          threads=args.threads, log=print)
+            rec = dict(base, case="sand_repose_poured", particles=sim.num_particles,
+                       steps=sim.steps, wall_seconds=time.perf_counter() - t0, spacing=dx,
+                       friction_angle=phi, lift_speed=args.lift_speed, flank_angles=angles,
+                       repose_angle=float(np.mean(angles)), packing=packing,
+                       heap_height=float(sim.positions[:, 1].max()),
+                       kinetic_energy=sim.kinetic_energy(),
+                       error_metric="repose_angle_over_friction_angle_minus_1",
+                       error=float(np.mean(angles) / phi - 1.0))
+            print(rec, flush=True)
+            records.append(rec)
+            finals[(dx, phi)] = (sim.positions.copy(), float(np.mean(angles)), packing)
+    path = write_json("sand_repose_poured.json", records)
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    dxs, phis = args.spacings, args.angles
+    fig, axes = plt.subplots(len(dxs) + 1, len(phis), figsize=(3.6 * len(phis), 2.2 * (len(dxs) + 1)),
+                             squeeze=False)
+    for i, dx in enumerate(dxs):
+        for j, phi in enumerate(phis):
+            ax = axes[i, j]
+            x, ang, pk = finals[(dx, phi)]
+            ax.scatter(x[:, 0], x[:, 1], s=0.5 if dx < 0.01 else 2.0, c="goldenrod", linewidths=0)
+            xx = np.linspace(0, 0.45, 2)
+            for sgn in (-1, 1):
+                ax.plot(0.6 + sgn * xx, x[:, 1].max() - xx * np.tan(np.radians(phi)), "k--", lw=0.8)
+            ax.set_title(f"φ = {phi:.0f}°, dx = {dx:g}: {ang:.1f}°, packing {pk:.2f}", fontsize=8)
+            ax.set_aspect("equal")
+            ax.set_xlim(0.1, 1.1)
+            ax.set_ylim(0, 0.22)
+    gs = axes[-1, 0].get_gridspec()
+    for ax in axes[-1]:
+        ax.remove()
+    ax = fig.add_subplot(gs[-1, :])
+    ax.plot(phis, phis, "k--", label="= φ")
+    ax.fill_between(phis, [0.9 * p for p in phis], [1.1 * p for p in phis], color="0.9",
+                    label="φ ± 10 %")
+    for dx in dxs:
+        ax.plot(phis, [finals[(dx, p)][1] for p in phis], "o-", label=f"lifted-gate pile, dx = {dx:g}")
+    ax.set_xlabel("friction angle φ (°)")
+    ax.set_ylabel("repose angle (°)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    png = os.path.join(OUT, "sand_repose_poured.png")
+    fig.savefig(png, dpi=110)
     print(f"wrote {path} and {png}")
     return 0
 
