@@ -200,10 +200,11 @@ class Sand(_Elastoplastic):
     strain of F_e, a Drucker–Prager cone chosen so that a sheared, non-dilatant layer slides
     with friction tan φ (α = tan φ/√2 in 2D, √2 tan φ/3 in 3D; see return_mapping.hpp), no
     tension beyond the cohesion, no dilatancy. Measured: sliding friction within 2–5 % of
-    tan φ; a heap stands up to about arcsin(tan φ) (33.6° at φ = 30°) and one that slumps
-    settles lower (21–23° at φ = 30°, the flowing layer overshoots: no rate dependence).
+    tan φ; a heap stands up to about arcsin(tan φ) (33.6° at φ = 30°), but piles that
+    formed by flow settle lower (slumped 21–23°, poured 25° at φ = 30°: see the README's
+    Limitations).
 
-    friction_angle: φ in degrees, in (0, 90); a dry pile's repose angle. cohesion: c (Pa,
+    friction_angle: φ in degrees, in (0, 90); the sliding friction angle. cohesion: c (Pa,
     ≥ 0); the cone's apex sits at mean stress c·cot φ. volume_correction: give back the
     volume gained while grains were apart before resisting compression (Tampubolon et al.
     2017). Defaults: ρ = 1600 kg/m³, E = 3.5e5 Pa (soft, for a large Δt; real sand is much
