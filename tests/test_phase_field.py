@@ -222,3 +222,14 @@ def test_phase_field_with_fewer_phases_than_the_mixture_is_refused():
 def test_snow_cannot_mix_with_a_fluid():
     with pytest.raises(ValueError, match="phases"):
         mlsrk.Mixture((mlsrk.Snow(), WATER))
+
+
+def test_a_phase_field_blow_up_is_reported_with_step_and_ids():
+    # The integrators keep below the stability limit by themselves, so a blow-up is
+    # simulated by poisoning one concentration: the next step must stop, naming the step
+    # and the particle, instead of carrying the NaN on.
+    sim = static_scene(2, n=8)
+    sim.step(1e-3)
+    sim._solver.concentrations[3, 0] = np.nan
+    with pytest.raises(mlsrk.DivergenceError, match=r"step 1 .*ids"):
+        sim.step(1e-3)

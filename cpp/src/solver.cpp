@@ -137,6 +137,24 @@ void Solver<Dim>::phase_field_pass(double dt) {
   if (!(phase_.laplacian_radius() > 0.0) || steps_ % (far_below ? 10 * interval : interval) == 0)
     phase_.refresh_spectrum(phase_params_, ctx);
   phase_.advance(phase_params_, ctx, p_.c, dt);
+  // No silent NaN in the concentrations either (the clip cannot see a NaN).
+  const Index n = p_.size();
+  Index bad = 0;
+#pragma omp parallel for reduction(+ : bad) schedule(static)
+  for (Index i = 0; i < n; ++i)
+    if (!p_.c[i].allFinite()) ++bad;
+  if (bad == 0) return;
+  std::ostringstream msg;
+  msg << "phase field diverged at step " << steps_ << " (t = " << time_ << " s, dt = " << dt
+      << " s): " << bad << " particle(s) with non-finite concentrations, ids";
+  int listed = 0;
+  for (Index i = 0; i < n && listed < 10; ++i)
+    if (!p_.c[i].allFinite()) {
+      msg << ' ' << p_.id[i];
+      ++listed;
+    }
+  msg << ". Try a smaller safety or mobility.";
+  throw DivergenceError(msg.str());
 }
 
 template <int Dim>
