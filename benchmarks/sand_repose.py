@@ -33,8 +33,37 @@ Three measurements per φ, all on a sticky (rough) floor:
   even grow: particles that have flowed crowd together without the stress seeing it, so
   the flowing flanks end lower than the material's friction would hold them (a heap
   compacted vertically by 1.7 has tan θ / 1.7). The slump above loses area the same way
-  (−19 % by 1.5 s at dx = 0.005), so this, not the missing μ(I), may be what keeps both
-  low; it is in the core (cpp/), not looked into here.
+  (−19 % by 1.5 s at dx = 0.005).
+  Looked into since (2D, φ = 30°, dx = 0.01; figures in benchmarks/out/sand_compaction.txt):
+  the compaction is particle pairing where the sand flowed, a zero-energy mode of the nodal MLS gradient
+  (a velocity alternating from particle to particle moves neighbors together: for the cubic
+  B-spline at a = Δx, u^h(x_i) = ±u/3 while ∇u^h(x_i) = 0, so F does not see it). In a
+  collapsing 0.2 × 0.2 m column, particles with full neighborhoods that moved > 3 dx end
+  with a configuration volume (V0_i / Σ_j V0_j W_ij) 0.59 of det F_e J_p (= 1.02), those
+  that did not 0.98; 31 % of the particles end within 0.5 dx of another (none at 0.1 s);
+  the packing grows 0.98 → 1.31 during the flow (0.1–0.3 s) and then stays. Not the floor
+  contact (floor layer 0.70), not J_p (det F_e J_p = exp ∫ tr L: the apex branch gives back
+  what it stored), hardly the blending (α = 1: packing 1.47; 0.9: 1.35). It does NOT set
+  the angle: across variants the column's packing ran from 0.69 to 1.47 with its flanks at
+  15–19° (kernel_scale 1.5: packing 1.02, 17°; poured 1.32, 21.3°). Relaxing det F_e J_p to
+  the configuration estimate in full neighborhoods, as the fluids' volume correction does,
+  removes the compaction and the strength with it: the estimate's noise on disordered
+  particles (a few %) exceeds the elastic strain (ρgh/K ~ 0.5 %), and a particle it
+  expands returns to the apex, stress-free (flanks 5–10°; compaction-only: the piles
+  loosen to packing 0.56–0.69, poured 8.6°). Disordered sand has the right friction: 4 rows
+  sliding over a bed of jittered, paired or rotated particles, μ = 0.96–1.01 tan φ; a
+  jittered heap at 30° stands. The poured pile forms in a collapse, not quasi-statically
+  (KE 0.25 J at t = 4 s, the gap at 0.08 m); its flanks drop from ~32° while that flow
+  stops (t = 4–5.5 s), then stay; and a single run at dx = 0.01 scatters by ±3°: advancing
+  in 0.5 s instead of 1 s chunks gives 28.9° instead of 24.7° at φ = 30°, 16.8° vs 17.0° at
+  20°. Found on the way and fixed (cpp/include/mlsrk/wall_ghosts.hpp): the sticky floor's
+  images mirrored the shear stress, so the floor gripped only particles within the contact
+  distance (layers on rotated lattices slid with 0.84 / 0.34 tan φ, now 0.98); after it,
+  poured (1 s / 0.5 s chunks) 18.3° / 20.0° at 20°, 24.5° / 29.2° at 30°, slump (dx = 0.01,
+  2 s) 24.0° (23.8° before), poured at dx = 0.005, φ = 20°: 16.8° (15.9° before), the
+  aligned slide unchanged (0.963 tan φ). The piles stay 5–20 % below φ, by more than the
+  scatter at dx = 0.005; what sets that is not found (the collapse's run-out in a
+  rate-independent material is the candidate left).
 Flank angles are fitted to the free surface between 20% and 80% of the final peak height.
 With the cone matched to Mohr–Coulomb in plane strain (α = sin φ/√2, before this
 benchmark's commit) the sliding friction was sin φ, not tan φ (0.500 at φ = 30°), because

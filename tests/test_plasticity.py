@@ -217,3 +217,41 @@ def test_sand_repose_angle():
     assert all(abs(a - phi) < 2.0 for phi, a in slid.items())
     assert np.mean(hold) >= 27.0 - 1.5
     assert all(0.65 * 30.0 <= a <= 30.0 for a in slump)
+
+
+@pytest.mark.parametrize("rotation", [30.0, 45.0])
+def test_sand_sticky_floor_grips_any_particle_arrangement(rotation):
+    """A sticky floor is rough for sand however its particles sit: an 8-row layer (φ = 30°,
+    dx = 0.01) on a lattice rotated against the floor, started at 0.6 m/s on a 20° slope,
+    decelerates with the friction tan φ, like the aligned layer of test_sand_repose_angle.
+    With the sticky wall images' stress mirrored (R σ Rᵀ) the floor held only the particles
+    within the contact distance: μ = 0.84 / 0.34 tan φ at 30° / 45° (0.975 / 0.98 now)."""
+    g, dx, L, thick, u0, phi = 9.81, 0.01, 0.2, 0.08, 0.6, 30.0
+    th = np.radians(20.0)
+    sim = mlsrk.Simulation(dim=2, spacing=dx, domain=((0, 0), (L, 0.5)), periodic=(True, False),
+                           gravity=(g * np.sin(th), -g * np.cos(th)), walls="sticky", threads=1)
+    a = np.radians(rotation)
+    R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    k = np.arange(-60, 61)
+    I, J = np.meshgrid(k, k)
+    P = ((np.c_[I.ravel(), J.ravel()] + 0.5) * dx) @ R.T
+    P = P[(P[:, 1] > 0.495 * dx) & (P[:, 1] < thick) & (P[:, 0] >= 0) & (P[:, 0] < L)]
+    # Across the periodic seam the rotated lattice does not match: drop near duplicates.
+    keep = np.ones(len(P), bool)
+    for i in range(len(P)):
+        d = P[keep] - P[i]
+        d[:, 0] -= L * np.round(d[:, 0] / L)
+        if np.count_nonzero(np.hypot(d[:, 0], d[:, 1]) < 0.6 * dx) > 1:
+            keep[i] = False
+    P = P[keep]
+    sim.add_particles(P, L * thick / len(P), mlsrk.Sand(friction_angle=phi), velocity=(u0, 0.0))
+    ts = np.arange(0.02, 0.3 + 1e-9, 0.02)
+    us = []
+    for t in ts:
+        sim.advance(t)
+        us.append(np.average(sim.velocities[:, 0], weights=sim.masses))
+    us = np.array(us)
+    sel = (ts >= 0.04) & (us > 0.15 * u0)
+    mu = (-np.polyfit(ts[sel], us[sel], 1)[0] / g + np.sin(th)) / np.cos(th)
+    print(f"rotation {rotation}°: μ / tan φ = {mu / np.tan(np.radians(phi)):.3f}")
+    assert abs(mu / np.tan(np.radians(phi)) - 1.0) < 0.08

@@ -4,7 +4,8 @@
 // condition leaves a spurious boundary traction on the first particle rows (the second
 // row of a resting column is pushed up at ~g·H/Δx). Each particle within 2·support of a
 // wall therefore gets a mirror image behind it (position reflected across the tangent
-// plane, stress R σ Rᵀ, velocity reflected for slip/separate, reversed for sticky) that
+// plane; velocity and stress reflected (R u, R σ Rᵀ) for slip/separate, the point image
+// (−u, σ) for sticky, see stress() below) that
 // takes part in every neighborhood: particles near walls see full neighborhoods and the
 // wall pushes back with the fluid's own pressure. Corners of the domain box get the
 // composite images. Images are rebuilt every step from the particles they mirror.
@@ -34,6 +35,16 @@ struct WallGhosts {
     return wall_velocity[k] + (sticky[k] ? Vec<Dim>(-rel) : Vec<Dim>(reflection[k] * rel));
   }
   Mat<Dim> stress(Index k, const Mat<Dim>& s) const {
+    // A sticky image reverses the velocity (the image through a point of the wall, −I),
+    // so its shear rate across the wall has the particle's sign, and so has its stress:
+    // σ, not R σ Rᵀ, whose normal–tangential part has the opposite sign and cancels the
+    // wall's shear traction (the mirrored shear of a slip wall). With R σ Rᵀ a sticky floor
+    // held only the particles clamped by the contact constraint (within contact_distance,
+    // e.g. an aligned bottom row at Δx/2): a 2D sand layer (φ = 30°, Δx = 0.01, 8 rows, on
+    // a 20° slope) on a lattice rotated by 30° / 45° slid with μ = 0.84 / 0.34 tan φ
+    // (0.96 aligned); with σ it slides with 0.975 / 0.98 tan φ (benchmarks/sand_repose.py
+    // has the repose angles, which this moves by less than their run-to-run scatter).
+    if (sticky[k]) return s;
     return reflection[k] * s * reflection[k].transpose();
   }
 
