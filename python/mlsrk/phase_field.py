@@ -34,10 +34,17 @@ class PhaseField:
     nodal integration cannot see (zigzag; 0 turns it off and lets interfaces sharpen onto
     the lattice). safety: fraction in (0, 1] of the estimated forward-Euler limit used.
 
+    Choosing parameters: resolve an interface with ℓ = √(2κ/A) ≥ 3Δx (at 1.6Δx the tanh
+    profile is off by 0.12 in c, at 3.2Δx by 0.014; benchmarks/phase_field.py). A flat
+    interface relaxes in about ℓ²/(L A); a miscible phase spreads over √(D t) with
+    D = L·A. The explicit limit is about Δx⁴/(L κ) (or Δx²/(L A) when the diffusion term
+    dominates): RKL2 covers ~s²/4 limits with s stages; sim.phase_field_stats()["euler_dt"]
+    gives the limit on the current particles.
+
     Every particle takes part: concentrations move through particles of any material
-    (only Mixture materials read them). Σ_i V0_i c_i (V0_i the rest volume) is
-    conserved to round-off, also while particles move; c is kept in [0, 1] by a clip whose moved amount is given back
-    where the phases mix (sim.phase_field_stats()["clipped"])."""
+    (only Mixture materials read them). Σ_i V0_i c_i (V0_i the rest volume) is conserved
+    to round-off, also while particles move; c is kept in [0, 1] by a clip whose moved
+    amount is given back where the phases mix (sim.phase_field_stats()["clipped"])."""
 
     kappa: float
     mobility: float
