@@ -2,11 +2,12 @@
 friction angle 30°, ρ = 1400 kg/m³) hangs from a holder (kinematic particles at its top)
 with its lower 6 cm dunked in a pool of water. Water soaks into the submerged part by a
 miscible Cahn–Hilliard phase field (quadratic free energy, constant mobility,
-D = mobility·barrier = 3e-3 m²/s); one Mixture((biscuit, water), rule="linear",
-yield_threshold=0.3, yield_width=0.4) material for every particle: cohesion, friction and
-stiffness drop where the biscuit is wet. With this diffusivity the dunked end soaks
-within ~0.3 s and goes soft into the pool (it slumps and spreads rather than breaking
-off as one piece), while the wet front climbs the part above the water.
+D = mobility·barrier = 3e-3 m²/s); one Mixture((biscuit, water)) material for every
+particle mixes stiffness and density linearly and the yield parameters harmonically
+(yield_rule="harmonic") once the water fraction passes 0.2 (yield_threshold, over
+yield_width 0.2): a soaked grain has no strength left. The dunked end soaks within
+~0.3 s, breaks off at about the waterline and falls apart into the pool, while the dry
+part keeps hanging (the wet front climbs a little above the water).
 
 Reproduces the talk's "biscuit dunk" demo. Prints the wet fraction of the biscuit
 (particles with c_water > 0.5) over time and the lowest point of the biscuit's material.
@@ -42,7 +43,8 @@ def build(resolution: float = 1.0, threads: int | None = None):
     c = 10.0 * np.sqrt(2.0 * G * DEPTH)
     biscuit = mlsrk.Sand(density=1400.0, youngs_modulus=3e5, friction_angle=30.0, cohesion=2e3)
     water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * c * c, viscosity=0.05)
-    mix = mlsrk.Mixture((biscuit, water), rule="linear", yield_threshold=0.3, yield_width=0.4)
+    mix = mlsrk.Mixture((biscuit, water), rule="linear", yield_rule="harmonic",
+                        yield_threshold=0.2, yield_width=0.2)
     pf = mlsrk.PhaseField(kappa=1e-9, mobility=3e-3, barrier=1.0, free_energy="quadratic",
                           mobility_model="constant")
     sim = mlsrk.Simulation(dim=2, spacing=dx, domain=TANK, walls="slip", threads=threads,

@@ -1,12 +1,13 @@
 """Starch dissolution (2D): a block of granular starch (Drucker–Prager sand, friction
-angle 35°, cohesion 400 Pa: enough for the dry 20 cm block to stand) stands in a water pool. Water diffuses into the grains
-through a miscible Cahn–Hilliard phase field (quadratic free energy, constant mobility,
-D = mobility·barrier = 3e-3 m²/s); one Mixture((starch, water), rule="linear") material
-for every particle mixes friction angle, cohesion and stiffness with the local water
-concentration, so the soaked base of the block loses its strength: it spreads into the pool while
-the water wicks up the exposed top, and the block sinks. A miscible mixture can only
-weaken a particle in proportion to its water fraction (strength ∝ 1 − c_w with the
-linear rule), so the block softens gradually rather than crumbling at once.
+angle 35°, cohesion 400 Pa: enough for the dry 20 cm block to stand) stands in a water
+pool. Water diffuses into the grains through a miscible Cahn–Hilliard phase field
+(quadratic free energy, constant mobility, D = mobility·barrier = 3e-3 m²/s); one
+Mixture((starch, water)) material for every particle mixes stiffness and density
+linearly but the yield parameters harmonically (yield_rule="harmonic": a zero-strength
+phase takes the strength to 0) once the water fraction passes 0.15 (yield_threshold,
+over yield_width 0.15). So a grain keeps its strength while nearly dry and loses it at
+about c_water = 0.3: the soaked base gives way, the block slumps into the pool and
+dissolves from the outside in.
 
 Reproduces the talk's "starch dissolution" demo (solid → liquid transition driven by the
 phase field). Prints, over time, the fraction of the starch particles with
@@ -43,7 +44,8 @@ def build(resolution: float = 1.0, threads: int | None = None):
     c = 10.0 * np.sqrt(2.0 * G * BLOCK[1][1])      # sound speed ~10x the fastest flow
     starch = mlsrk.Sand(density=1500.0, youngs_modulus=3e5, friction_angle=35.0, cohesion=400.0)
     water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * c * c, viscosity=0.05)
-    mix = mlsrk.Mixture((starch, water), rule="linear", yield_threshold=0.2, yield_width=0.4)
+    mix = mlsrk.Mixture((starch, water), rule="linear", yield_rule="harmonic",
+                        yield_threshold=0.15, yield_width=0.15)
     pf = mlsrk.PhaseField(kappa=1e-9, mobility=3e-3, barrier=1.0, free_energy="quadratic",
                           mobility_model="constant")
     sim = mlsrk.Simulation(dim=2, spacing=dx, domain=TANK, walls="slip", threads=threads,

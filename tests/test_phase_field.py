@@ -233,3 +233,18 @@ def test_a_phase_field_blow_up_is_reported_with_step_and_ids():
     sim._solver.concentrations[3, 0] = np.nan
     with pytest.raises(mlsrk.DivergenceError, match=r"step 1 .*ids"):
         sim.step(1e-3)
+
+
+def test_yield_rule_mixes_strength_apart_from_stiffness():
+    """rule="linear", yield_rule="harmonic": a little water keeps 90 % of the stiffness but
+    takes the strength (harmonic mixing with the fluid's zero friction angle is 0)."""
+    import math
+    sand = mlsrk.Sand(friction_angle=35.0, cohesion=400.0)
+    water = mlsrk.Fluid(density=1000.0, bulk_modulus=2e5)
+    plain = mlsrk.Mixture((sand, water), rule="linear").params([0.9, 0.1])
+    weak = mlsrk.Mixture((sand, water), rule="linear", yield_rule="harmonic").params([0.9, 0.1])
+    assert math.isclose(plain.mu, weak.mu) and math.isclose(weak.mu, 0.9 * sand.mu)
+    assert math.isclose(math.degrees(plain.friction_angle), 31.5)
+    assert weak.friction_angle == 0.0 and weak.cohesion == 0.0
+    with pytest.raises(ValueError, match="yield_rule"):
+        mlsrk.Mixture((sand, water), yield_rule="cubic")

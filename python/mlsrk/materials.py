@@ -287,12 +287,16 @@ class Mixture:
     mix with the same rule, then blend from phase 0's (the dry/strong phase) by
     s = smoothstep((1 − c_0 − yield_threshold)/yield_width): a particle keeps phase 0's
     strength until the other phases pass the threshold. yield_threshold: in [0, 1), or
-    None (default) for plain mixing; yield_width: in (0, 1]."""
+    None (default) for plain mixing; yield_width: in (0, 1]. yield_rule: the rule for the
+    yield parameters alone (default: `rule`); e.g. rule="linear" with
+    yield_rule="harmonic" keeps the stiffness of a wetted solid but lets a little fluid
+    take most of its strength (harmonic mixing with a zero-strength phase gives 0)."""
 
     phases: tuple
     rule: str = "linear"
     yield_threshold: float | None = None
     yield_width: float = 0.1
+    yield_rule: str | None = None
 
     def __post_init__(self):
         phases = tuple(self.phases)
@@ -309,6 +313,8 @@ class Mixture:
                              f"got {[type(m).__name__ for m in phases]}")
         if self.rule not in _RULES:
             raise ValueError(f"rule must be one of {sorted(_RULES)}, got {self.rule!r}")
+        if self.yield_rule is not None and self.yield_rule not in _RULES:
+            raise ValueError(f"yield_rule must be one of {sorted(_RULES)} or None, got {self.yield_rule!r}")
         if self.yield_threshold is not None:
             _validate.in_range("yield_threshold", self.yield_threshold, 0.0, 1.0, hi_open=True)
         _validate.in_range("yield_width", self.yield_width, 0.0, 1.0, lo_open=True)
@@ -334,6 +340,7 @@ class Mixture:
         p.rule = getattr(_core.MixRule, _RULES[self.rule])
         p.yield_threshold = -1.0 if self.yield_threshold is None else float(self.yield_threshold)
         p.yield_width = float(self.yield_width)
+        p.yield_rule = getattr(_core.MixRule, _RULES[self.yield_rule or self.rule])
         return p
 
     def params(self, c) -> "_core.MaterialParams":
@@ -344,7 +351,8 @@ class Mixture:
 
     def describe(self) -> dict:
         return {"type": "Mixture", "phases": [m.describe() for m in self.phases], "rule": self.rule,
-                "yield_threshold": self.yield_threshold, "yield_width": self.yield_width}
+                "yield_threshold": self.yield_threshold, "yield_width": self.yield_width,
+                "yield_rule": self.yield_rule}
 
 
 def concentration_vector(c, k: int, *, name: str = "concentration") -> np.ndarray:

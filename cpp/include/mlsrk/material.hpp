@@ -65,6 +65,9 @@ struct MaterialParams {
   // over yield_width (smoothstep). yield_threshold < 0: mixed like everything else.
   double yield_threshold = -1.0;
   double yield_width = 0.1;
+  // Rule for the yield parameters (may differ from `rule`: e.g. moduli linear, strength
+  // harmonic, so that a little water already takes most of a solid's strength away).
+  MixRule yield_rule = MixRule::Linear;
 
   bool viscous() const { return viscosity > 0.0 || bulk_viscosity > 0.0; }
   bool plastic() const { return is_plastic(kind); }

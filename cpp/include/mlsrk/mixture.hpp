@@ -6,7 +6,7 @@
 //   Geometric  q = Π q_k^{c_k}           (log-linear, the usual rule for viscosities)
 //   Harmonic   q = 1 / Σ (c_k / q_k)     (Reuss; a soft phase dominates)
 // applied to density, bulk modulus, μ, λ, viscosities. Yield parameters (θc, θs, friction
-// angle, cohesion, yield stress, plastic viscosity) are mixed with the same rule, then
+// angle, cohesion, yield stress, plastic viscosity) are mixed with their own rule (yield_rule, default the same), then
 // blended with phase 0's by s = smoothstep((1 − c_0 − threshold) / width): phase 0 is the
 // dry/strong phase, and a particle keeps its strength until the other phases pass the
 // threshold (wet sand or wet paper is weaker). threshold < 0: s = 1 (plain mixing).
@@ -103,7 +103,7 @@ inline MaterialParams mix_params(const MaterialParams& mix, const std::vector<Ma
   for (auto f : {&MaterialParams::theta_c, &MaterialParams::theta_s, &MaterialParams::friction_angle,
                  &MaterialParams::cohesion, &MaterialParams::yield_stress,
                  &MaterialParams::plastic_viscosity})
-    out.*f = (1.0 - s) * (base.*f) + s * mixed(f, mix.rule);
+    out.*f = (1.0 - s) * (base.*f) + s * mixed(f, mix.yield_rule);
   return out;
 }
 

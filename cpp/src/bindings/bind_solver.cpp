@@ -227,6 +227,7 @@ void bind_solver(py::module_& m) {
       .def_readwrite("rule", &MaterialParams::rule)
       .def_readwrite("yield_threshold", &MaterialParams::yield_threshold)
       .def_readwrite("yield_width", &MaterialParams::yield_width)
+      .def_readwrite("yield_rule", &MaterialParams::yield_rule)
       .def("sound_speed", &MaterialParams::sound_speed);
 
   py::class_<SolverParams>(m, "SolverParams")
