@@ -128,13 +128,12 @@ void Solver<Dim>::phase_field_pass(double dt) {
   PassTimer timer(timings_[kPhaseField]);
   const PhaseFieldContext<Dim> ctx = phase_context();
   phase_.prepare(ctx);
-  // The spectrum estimate follows the particle set: renewed when storage is reordered, or
-  // 10× less often while the steps stay below a tenth of the explicit limit (there it only
-  // decides that one Euler evaluation suffices; 30 power iterations every 50 steps cost a
-  // third of the phase-field pass in the mixture dam break).
+  // The spectrum estimate follows the particle set: renewed when storage is reordered.
+  // Not less often even far below the limit: particles that pair up (flowing sand ends
+  // with 31 % of them closer than 0.5Δx) raise λ by (Δx/d)², and a stale λ would let an
+  // Euler step run unstable.
   const Index interval = params_.reorder_interval > 0 ? params_.reorder_interval : 50;
-  const bool far_below = phase_.laplacian_radius() > 0.0 && dt < 0.1 * phase_.euler_dt(phase_params_);
-  if (!(phase_.laplacian_radius() > 0.0) || steps_ % (far_below ? 10 * interval : interval) == 0)
+  if (!(phase_.laplacian_radius() > 0.0) || steps_ % interval == 0)
     phase_.refresh_spectrum(phase_params_, ctx);
   phase_.advance(phase_params_, ctx, p_.c, dt);
   // No silent NaN in the concentrations either (the clip cannot see a NaN).
