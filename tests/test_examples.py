@@ -13,7 +13,7 @@ import mlsrk
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
 PLASTICITY_EXAMPLES = {"snowball", "sand_column_collapse", "plastic_impact", "softening_front"}
-# Run by tests/test_examples_phase_field.py.
+# Run by tests/test_examples_plasticity.py, like the plasticity examples.
 PHASE_FIELD_EXAMPLES = {"mixture_dam_break", "starch_dissolution", "wet_paper_tear", "biscuit_dunk"}
 
 # Tiny settings per example: a few dozen to a few hundred particles, a few hundred steps.

@@ -1,5 +1,5 @@
-"""Every plasticity/mixture example runs headless for a few frames and writes its
-results and preview (so examples never rot)."""
+"""Every plasticity, mixture and phase-field example runs headless for a few frames and
+writes its results and preview (so examples never rot)."""
 
 import os
 import sys
@@ -10,7 +10,8 @@ EXAMPLES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examp
 
 
 @pytest.mark.parametrize("name", ["snowball", "sand_column_collapse", "plastic_impact",
-                                  "softening_front"])
+                                  "softening_front", "mixture_dam_break", "starch_dissolution",
+                                  "wet_paper_tear", "biscuit_dunk"])
 def test_example_runs(name, tmp_path):
     sys.path.insert(0, EXAMPLES)
     try:

@@ -79,21 +79,15 @@ class NeoHookean:
     bulk_viscosity: float = 0.0
 
     def __post_init__(self):
-        _validate.positive("density", self.density)
-        _validate.positive("youngs_modulus", self.youngs_modulus)
-        _validate.in_range("poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True,
-                           hi_open=True)
-        _validate.positive("viscosity", self.viscosity, allow_zero=True)
-        _validate.positive("bulk_viscosity", self.bulk_viscosity, allow_zero=True)
+        _check_elastic(self)
 
     @property
     def mu(self) -> float:
-        return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
+        return _lame(self.youngs_modulus, self.poisson_ratio)[0]
 
     @property
     def lam(self) -> float:
-        nu = self.poisson_ratio
-        return self.youngs_modulus * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
+        return _lame(self.youngs_modulus, self.poisson_ratio)[1]
 
     @property
     def sound_speed(self) -> float:
@@ -113,6 +107,15 @@ class NeoHookean:
         return {"type": "NeoHookean", **asdict(self)}
 
 
+def _check_elastic(m) -> None:
+    """The checks every elastic solid shares (NeoHookean and the elastoplastic ones)."""
+    _validate.positive("density", m.density)
+    _validate.positive("youngs_modulus", m.youngs_modulus)
+    _validate.in_range("poisson_ratio", m.poisson_ratio, -1.0, 0.5, lo_open=True, hi_open=True)
+    _validate.positive("viscosity", m.viscosity, allow_zero=True)
+    _validate.positive("bulk_viscosity", m.bulk_viscosity, allow_zero=True)
+
+
 def _lame(E: float, nu: float) -> tuple[float, float]:
     return E / (2.0 * (1.0 + nu)), E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
 
@@ -130,12 +133,7 @@ class _Elastoplastic:
     poisson_ratio: float
 
     def _check_elastic(self):
-        _validate.positive("density", self.density)
-        _validate.positive("youngs_modulus", self.youngs_modulus)
-        _validate.in_range("poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True,
-                           hi_open=True)
-        _validate.positive("viscosity", self.viscosity, allow_zero=True)
-        _validate.positive("bulk_viscosity", self.bulk_viscosity, allow_zero=True)
+        _check_elastic(self)
 
     @property
     def mu(self) -> float:

@@ -80,9 +80,20 @@ inline double yield_blend(const MaterialParams& mix, const Concentration& c) {
 inline MaterialParams mix_params(const MaterialParams& mix, const std::vector<MaterialParams>& materials,
                                  const Concentration& c) {
   const int k = mix.phases;
-  MaterialParams ph[kMaxPhases];
-  for (int j = 0; j < k; ++j) ph[j] = phase_as(materials[mix.phase_material[j]], mix.kind);
-  const MaterialParams& base = ph[0];
+  // Phases of the mixture's kind are read in place; only a Fluid phase of a solid mixture
+  // is converted (phase_as), into a local copy.
+  MaterialParams converted[kMaxPhases];
+  const MaterialParams* ph[kMaxPhases];
+  for (int j = 0; j < k; ++j) {
+    const MaterialParams& m = materials[mix.phase_material[j]];
+    if (m.kind == mix.kind) {
+      ph[j] = &m;
+    } else {
+      converted[j] = phase_as(m, mix.kind);
+      ph[j] = &converted[j];
+    }
+  }
+  const MaterialParams& base = *ph[0];
   MaterialParams out = base;
   out.phases = 0;
   double w[kMaxPhases] = {0.0, 0.0, 0.0, 0.0}, q[kMaxPhases];
@@ -91,7 +102,7 @@ inline MaterialParams mix_params(const MaterialParams& mix, const std::vector<Ma
   for (int j = 0; j < k; ++j) sum += std::max(c[j], 0.0);
   for (int j = 0; j < k; ++j) w[j] = sum > 0.0 ? std::max(c[j], 0.0) / sum : (j == 0 ? 1.0 : 0.0);
   auto mixed = [&](double MaterialParams::*field, MixRule rule) {
-    for (int j = 0; j < k; ++j) q[j] = ph[j].*field;
+    for (int j = 0; j < k; ++j) q[j] = ph[j]->*field;
     return detail::mix_value(rule, q, w, k);
   };
   // Rest density mixes linearly in volume fractions whatever the rule (mass is additive).
