@@ -2,6 +2,7 @@
 add_library(mlsrk_core STATIC
   src/neighbor_grid.cpp
   src/correction.cpp
+  src/pair_table.cpp
   src/shape_functions.cpp
   src/phase_field.cpp
   src/solver.cpp

@@ -64,10 +64,12 @@ def test_colliding_disks_conserve_momentum(frac):
     assert r["min_J"] > 0.2
 
 
-def test_collision_at_sound_speed_fails_with_a_clear_error():
-    """At ±c the disks shatter; the run diverges (step 583 today), and it must do so with a
-    DivergenceError naming the step and the ids, every state before it finite."""
-    r = stress.run_collision(1.0, 2, dx=0.01)
+def test_collision_at_four_times_sound_speed_fails_with_a_clear_error():
+    """At ±4c the disks shatter; the run diverges (step 45 today; at ±c it diverged at
+    step 583 before the pair table, and since then runs through up to ±2c), and it must
+    do so with a DivergenceError naming the step and the ids, every state before it
+    finite."""
+    r = stress.run_collision(4.0, 2, dx=0.01)
     show(r)
     print(r["divergence_message"])
     assert not r["silent_nan"]

@@ -1,5 +1,6 @@
 #include "mlsrk/solver.hpp"
 
+#include "mlsrk/momentum_projection.hpp"
 #include "mlsrk/return_mapping.hpp"
 
 #include <algorithm>
@@ -41,6 +42,7 @@ Solver<Dim>::Solver(const SolverParams& params, const PeriodicBox<Dim>& domain,
   correction_params_.a = params.kernel_scale * params.spacing;
   correction_params_.regularization = params.regularization;
   correction_params_.guard = params.guard;
+  pair_norm_ = pair_pressure_normalization<Dim>(params.spacing, correction_params_.a);
 }
 
 template <int Dim>
@@ -209,6 +211,7 @@ double Solver<Dim>::step(double dt) {
   if (phase_params_.enabled) phase_field_pass(dt);
   deformation_pass(dt);
   if (plastic_ || mixed_) plasticity_pass(dt);
+  filter_pass(dt);
   advection_pass(dt);
   for (auto& c : colliders_) c.advance(dt);
   time_ += dt;
@@ -269,6 +272,7 @@ void Solver<Dim>::neighbor_pass() {
   // ghosts, never of particles, so their own correction is never used.
   rows_ = n + ghosts_.near;
   build_neighbor_list(grid_, wx_.data(), rows_, support, neighbors_);
+  sort_neighbor_rows(neighbors_);  // the pair table finds mirrored entries by bisection
 }
 
 template <int Dim>
@@ -349,6 +353,8 @@ void Solver<Dim>::correction_pass() {
   PassTimer timer(timings_[kCorrection]);
   compute_correction<Dim>(correction_params_, domain_, wx_.data(), rows_, wx_.data(), wV_.data(),
                           neighbors_, cache_);
+  build_pair_table<Dim>(domain_, correction_params_.a, wx_.data(), wV_.data(), rows_, neighbors_,
+                        cache_, params_.conservative, pairs_);
 }
 
 template <int Dim>
@@ -389,37 +395,76 @@ void Solver<Dim>::stress_pass() {
     const double shift = std::max(0.0, rho * gravity_.dot(ghosts_.x[k - n] - p_.x[src]));
     wsigma_[k] = ghosts_.stress(k - n, p_.sigma[src]) - shift * Mat<Dim>::Identity();
   }
+  // The pair-pressure share θ p⁺ of fluid rows leaves the Galerkin stress (pair_pressure.hpp).
+  wpair_.assign(static_cast<size_t>(total), 0.0);
+  if (params_.pair_pressure > 0.0) {
+#pragma omp parallel for schedule(static)
+    for (Index k = 0; k < total; ++k) {
+      const Index src = k < n ? k : ghosts_.source[k - n];
+      if (materials_[p_.material[src]].kind != MaterialKind::Fluid) continue;
+      const double share = params_.pair_pressure * std::max(0.0, -wsigma_[k].trace() / Dim);
+      wpair_[k] = share;
+      wsigma_[k] += share * Mat<Dim>::Identity();
+    }
+  }
 }
 
 template <int Dim>
 void Solver<Dim>::force_gather() {
   const Index n = p_.size();
-  const double inv_a = 1.0 / correction_params_.a;
   force_.resize(static_cast<size_t>(n));
   wall_force_.resize(static_cast<size_t>(n));
   lumped_.resize(static_cast<size_t>(n));
-  // f_i = −Σ_j σ_j ∇N_i(x_j) V_j,  M_i = Σ_j N_i(x_j) m_j   (DESIGN.md §2)
+  const double inv_a = 1.0 / correction_params_.a;
+  const double pair_scale = params_.pair_pressure;
+  const double inv_cell = 1.0 / pow_d<Dim>(params_.spacing);
+  // f_i = −Σ_j σ_j ∇N_i(x_j) V_j (docs/design.md §2): ∇N_i(x_j) is the mirrored entry of
+  // the pair table. Σ_i f_i = 0 because Σ_i ∇N_i(x_j) = 0, and Σ_i x_i × f_i = 0 because
+  // Σ_i (x_i − x_j) ⊗ ∇N_i(x_j) = I and σ is symmetric.
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     Vec<Dim> f = Vec<Dim>::Zero(), f_wall = Vec<Dim>::Zero();
     double mass = 0.0;
-    const Vec<Dim> xi = p_.x[i];
-    const double Vi = p_.V[i];
     for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
       const Index j = neighbors_.indices[s];
       if (j >= rows_) continue;  // a far ghost (only around strongly curved obstacles)
-      const Vec<Dim> r = domain_.displacement(wx_[j], xi) * inv_a;  // (x_i − x_j)/a
-      Vec<Dim> grad;
-      const double N = shape_pair<Dim>(cache_.b[j], cache_.db[j], r, Vi, inv_a, grad);
-      const Vec<Dim> fj = -(wsigma_[j] * grad) * wV_[j];
+      const Index t = pairs_.mirror[s];
+      const Vec<Dim> fj = -(wsigma_[j] * pairs_.G[t]) * wV_[j];
       f += fj;
       if (j >= n) f_wall += fj;  // the part the walls' ghosts exert: the wall's push
-      mass += N * wm_[j];
+      mass += pairs_.N[t] * wm_[j];
+    }
+    if (pair_scale > 0.0) {
+      // Central pair forces −(P_i + P_j) V_i V_j ∇_i W_ij / c, P = θ p⁺ (pair_pressure.hpp).
+      const double Pi = wpair_[i];
+      for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+        const Index j = neighbors_.indices[s];
+        const double P = Pi + wpair_[j];
+        if (P == 0.0 || j == i) continue;
+        const Vec<Dim> d = domain_.displacement(wx_[j], p_.x[i]);  // x_i − x_j
+        const double r = d.norm();
+        if (!(r > 0.0)) continue;
+        const double dW = radial_kernel_derivative(r, inv_a);
+        if (dW == 0.0) continue;
+        // ∇_i W_ij = W'(r) (x_i − x_j)/r; c scales with the pair's mean volume.
+        const double c = pair_norm_ * 0.5 * (p_.V[i] + wV_[j]) * inv_cell;
+        const Vec<Dim> fj = -(P * p_.V[i] * wV_[j] * dW / (r * c)) * d;
+        f += fj;
+        if (j >= n) f_wall += fj;
+      }
     }
     force_[i] = f;
     wall_force_[i] = f_wall;
     lumped_[i] = mass;
   }
+}
+
+template <int Dim>
+double Solver<Dim>::update_mass(Index i) const {
+  // Conservative: the particle mass, with which Σ m u changes only by Σ f = 0. The talk's
+  // lumped row sum Σ_j N_i(x_j) m_j spans 0.43–1.51 m_i on a jittered body (Σ m u drifts
+  // 1–4 % per 100 steps) and is guarded where the neighborhood is thin.
+  return params_.conservative ? p_.m[i] : std::max(lumped_[i], params_.mass_floor * p_.m[i]);
 }
 
 template <int Dim>
@@ -430,10 +475,8 @@ void Solver<Dim>::momentum_pass(double dt) {
   const double keep = 1.0 / (1.0 + params_.damping * dt);  // 1 without damping
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
-    // Guard: where the neighborhood is thin the lumped row sum can be tiny or negative.
     if (p_.kinematic[i]) continue;
-    const double mass = std::max(lumped_[i], params_.mass_floor * p_.m[i]);
-    p_.u[i] = (p_.u[i] + (force_[i] / mass + gravity_) * dt) * keep;
+    p_.u[i] = (p_.u[i] + (force_[i] / update_mass(i) + gravity_) * dt) * keep;
   }
 }
 
@@ -472,8 +515,7 @@ void Solver<Dim>::boundary_pass(double dt) {
           if (phi < best) { best = phi; best_n = nrm; nearest = &wall; }
         }
         if (nearest != nullptr && nearest->friction > 0.0 && nearest->contact != Contact::Sticky) {
-          const double mass = std::max(lumped_[i], params_.mass_floor * p_.m[i]);
-          const double dvn = std::max(0.0, wall_force_[i].dot(best_n)) * dt / mass;
+          const double dvn = std::max(0.0, wall_force_[i].dot(best_n)) * dt / update_mass(i);
           const Vec<Dim> rel = p_.u[i] - nearest->velocity;
           const Vec<Dim> vt = rel - rel.dot(best_n) * best_n;
           const double t = vt.norm();
@@ -490,7 +532,6 @@ template <int Dim>
 void Solver<Dim>::deformation_pass(double dt) {
   PassTimer timer(timings_[kDeformation]);
   const Index n = p_.size();
-  const double inv_a = 1.0 / correction_params_.a;
   uh_.resize(static_cast<size_t>(n));
   const Mat<Dim> I = Mat<Dim>::Identity();
   // L_i = Σ_j u_j ⊗ ∇N_j(x_i) and u^h(x_i) = Σ_j N_j(x_i) u_j share one gather at x_i.
@@ -498,14 +539,10 @@ void Solver<Dim>::deformation_pass(double dt) {
   for (Index i = 0; i < n; ++i) {
     Mat<Dim> L = Mat<Dim>::Zero();
     Vec<Dim> uh = Vec<Dim>::Zero();
-    const Vec<Dim> xi = p_.x[i];
     for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
       const Index j = neighbors_.indices[s];
-      const Vec<Dim> r = domain_.displacement(xi, wx_[j]) * inv_a;  // (x_j − x_i)/a
-      Vec<Dim> grad;
-      const double N = shape_pair<Dim>(cache_.b[i], cache_.db[i], r, wV_[j], inv_a, grad);
-      L.noalias() += wu_[j] * grad.transpose();
-      uh.noalias() += N * wu_[j];
+      L.noalias() += wu_[j] * pairs_.G[s].transpose();
+      uh.noalias() += pairs_.N[s] * wu_[j];
     }
     p_.L[i] = L;
     uh_[i] = uh;
@@ -581,27 +618,82 @@ void Solver<Dim>::shifting_velocities(double dt) {
 }
 
 template <int Dim>
+void Solver<Dim>::filter_pass(double dt) {
+  PassTimer timer(timings_[kFilter]);
+  if (!(params_.filter > 0.0)) return;
+  const Index n = p_.size();
+  const double a = correction_params_.a, inv_a = 1.0 / a;
+  std::vector<double> c(materials_.size());
+  for (size_t k = 0; k < materials_.size(); ++k) c[k] = materials_[k].sound_speed();
+  // S_i = Σ_{j≠i} Φ_ij over real particles: the pair weights w_ij = 2Φ_ij/(S_i + S_j) are
+  // symmetric and sum to about 1 per particle, so the relaxation is stable for any rate.
+  kernel_sum_.resize(static_cast<size_t>(n));
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    double sum = 0.0;
+    for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+      const Index j = neighbors_.indices[s];
+      if (j >= n || j == i) continue;
+      sum += kernel_value<Dim>(Vec<Dim>(domain_.displacement(p_.x[i], wx_[j]) * inv_a));
+    }
+    kernel_sum_[i] = sum;
+  }
+  filtered_.resize(static_cast<size_t>(n));
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    filtered_[i] = p_.u[i];
+    if (p_.kinematic[i]) continue;
+    Vec<Dim> impulse = Vec<Dim>::Zero();
+    const double ci = c[p_.material[i]];
+    for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+      const Index j = neighbors_.indices[s];
+      if (j >= n || j == i || p_.kinematic[j]) continue;
+      // Every factor below is symmetric in (i, j) or flips sign exactly, so the impulse
+      // j receives is exactly minus this one: Σ m u is kept to round-off, and the
+      // impulse is central (along x_j − x_i), so Σ x × m u is kept too.
+      const Vec<Dim> d = domain_.displacement(p_.x[i], p_.x[j]);  // x_j − x_i
+      const double r2 = d.squaredNorm();
+      if (!(r2 > 1e-18 * a * a)) continue;  // coincident: no direction
+      const double phi = kernel_value<Dim>(Vec<Dim>(d * inv_a));
+      if (phi == 0.0) continue;
+      const Vec<Dim> du = (p_.u[j] - p_.u[i]) - 0.5 * ((p_.L[i] + p_.L[j]) * d);
+      const double rate = std::min(1.0, params_.filter * std::max(ci, c[p_.material[j]]) * dt * inv_a);
+      const double w = 2.0 * phi / (kernel_sum_[i] + kernel_sum_[j]);
+      const double mu = p_.m[i] * p_.m[j] / (p_.m[i] + p_.m[j]);
+      impulse += (rate * w * mu * du.dot(d) / r2) * d;
+    }
+    filtered_[i] = p_.u[i] + impulse / p_.m[i];
+  }
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) p_.u[i] = filtered_[i];
+}
+
+template <int Dim>
 void Solver<Dim>::advection_pass(double dt) {
   PassTimer timer(timings_[kAdvection]);
   const Index n = p_.size();
   const double alpha = params_.blending;
   const bool constrained = !colliders_.empty() || walls_.enabled;
   shifting_velocities(dt);
+  blend_.assign(static_cast<size_t>(n), Vec<Dim>::Zero());
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     if (p_.kinematic[i]) {  // prescribed motion: no interpolation, no blending
       p_.x[i] = domain_.wrap(p_.x[i] + p_.u[i] * dt);
       continue;
     }
+    // Conservative: particles move with their own velocity; with x^{n+1} = x^n + u^{n+1} Δt
+    // the symplectic Euler step keeps Σ x × m u exactly (moving with u^h does not).
+    const bool own = params_.conservative;
     Vec<Dim> uh = uh_[i];
-    Vec<Dim> move = uh;
+    Vec<Dim> move = own ? p_.u[i] : uh;
     if (params_.shifting > 0.0) {
       // The shifted particle lands δx = u_s Δt away from the material point it followed:
       // first-order correction of the velocities it carries, u += L δx (Lind et al. 2012).
       const Vec<Dim> du = p_.L[i] * (shift_[i] * dt);
       p_.u[i] += du;
       uh += du;
-      move = uh + shift_[i];
+      move = (own ? p_.u[i] : uh) + shift_[i];
     }
     if (constrained) {
       uh = constrain(p_.x[i], uh);
@@ -621,19 +713,30 @@ void Solver<Dim>::advection_pass(double dt) {
       }
     }
     p_.x[i] = x;
-    p_.u[i] = alpha * p_.u[i] + (1.0 - alpha) * uh;
+    blend_[i] = (1.0 - alpha) * (uh - p_.u[i]);
+  }
+  if (alpha < 1.0) {
+    // u ← u + (1 − α_b)(u^h − u); conservative: less the rigid motion carrying the
+    // increments' net momentum and angular momentum (about the new positions).
+    if (params_.conservative)
+      remove_net_momentum<Dim>(p_.x, p_.m, p_.kinematic, !domain_.any_periodic(), blend_);
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i)
+      if (!p_.kinematic[i]) p_.u[i] += blend_[i];
   }
 }
 
 template <int Dim>
 void Solver<Dim>::check_dt(double dt) const {
   // A runaway that stays finite shows as a collapsing time step: stop, naming the
-  // fastest particles, when Δt falls 10^4 below its value for the fluid at rest.
+  // fastest particles, when Δt falls 10^3 below its value for the material at rest, i.e.
+  // a particle moves at ~1000 times the fastest sound speed (a thrown particle at 100 c
+  // is legitimate; 10^4 let a column at cfl 2 reach 7e4 m/s unflagged).
   double c_max = 0.0;
   for (const auto& m : materials_) c_max = std::max(c_max, m.sound_speed());
   const double dt_rest = c_max > 0.0 ? std::min(params_.dt_max, params_.cfl * params_.spacing / c_max)
                                      : params_.dt_max;
-  if (dt >= 1e-4 * dt_rest) return;
+  if (dt >= 1e-3 * dt_rest) return;
   std::vector<std::pair<double, Index>> speed;
   for (Index i = 0; i < p_.size(); ++i) speed.emplace_back(p_.u[i].norm(), i);
   const size_t shown = std::min<size_t>(5, speed.size());

@@ -3,6 +3,7 @@ set(MLSRK_CPP_TESTS
   test_kernel
   test_neighbor_grid
   test_correction
+  test_pair_table
   test_threads
   test_svd
   test_return_mapping

@@ -23,7 +23,8 @@ parentheses)::
     [solver]                     # all optional, see mlsrk.Simulation
     gravity = [0, -9.81]         # m/s² (default −9.81 along the last axis)
     kernel_scale, regularization, guard, blending, cfl, dt_max, mass_floor,
-    contact_distance, reorder_interval, damping
+    contact_distance, reorder_interval, damping, filter, pair_pressure,
+    conservative (true/false)
 
     [materials.water]            # one table per material; the name is yours
     type = "Fluid"               # a material class of mlsrk by name: Fluid, NeoHookean,
@@ -375,9 +376,12 @@ def parse_scene(text: str, file: str = "<scene>") -> Scene:
                               ("guard", 0.0, False), ("blending", 0.0, False),
                               ("cfl", 0.0, True), ("dt_max", 0.0, True),
                               ("mass_floor", 0.0, True), ("contact_distance", 0.0, False),
-                              ("damping", 0.0, False)):
+                              ("damping", 0.0, False), ("filter", 0.0, False),
+                              ("pair_pressure", 0.0, False)):
             if sol.has(k):
                 solver[k] = sol.number(k, lo=lo_, lo_open=open_)
+        if sol.has("conservative"):
+            solver["conservative"] = sol.boolean("conservative")
         if sol.has("reorder_interval"):
             solver["reorder_interval"] = sol.number("reorder_interval", integer=True, lo=0)
         sol.done()

@@ -59,7 +59,17 @@ class Simulation:
     default 0.98, but with 1 the sheared layer breaks down after ~4 s as its particles
     pair up; benchmarks/sand_mu_i.py). cfl: Courant factor in (0, 1]. dt_max: largest
     time step (s). walls: "separate", "slip", "sticky" or None. wall_friction: Coulomb
-    μ ≥ 0. mass_floor: lumped-mass guard in (0, 1]. contact_distance: wall contact within
+    μ ≥ 0. mass_floor: lumped-mass guard in (0, 1] (talk's scheme only).
+    conservative: True for the momentum-conserving scheme of docs/design.md §3 (particle
+    mass, exact linear gradients, positions moved with u, blending projected free of net
+    momentum): Σ m u and Σ x × m u are kept to round-off (1e-15 over 1000 steps of a
+    tumbling jittered body, against 3e-5 and 3e-2 with False). Off by default until it
+    holds a resting column as long as the talk's scheme does (docs/design.md §5).
+    filter: pair velocity filter rate (≥ 0, 0 off): central impulses relax the part of
+    the relative velocity of neighbors that the linear field does not reproduce at the
+    rate filter · c/a; conserves both momenta. pair_pressure: share θ in [0, 1] of fluid
+    pressure exerted through central SPH pair forces (experimental, docs/design.md §5).
+    contact_distance: wall contact within
     this many Δx (≥ 0). reorder_interval: steps between cell reorderings of storage
     (0 = never). shifting: particle-shifting coefficient β ≥ 0 for fluids (0: off):
     particles also move with u_s = −β a U_max ∇C toward a uniform distribution (C the
@@ -74,9 +84,11 @@ class Simulation:
 
     def __init__(self, dim: int = 2, spacing: float = 0.01, domain=None, *, periodic=None,
                  gravity=None, kernel_scale: float = 1.0, regularization: float = 1e-3,
-                 guard: float = 1e-3, blending: float = 0.98, cfl: float = 0.4,
+                 guard: float = 1e-3, blending: float = 0.98, filter: float = 0.0,
+                 pair_pressure: float = 0.0, cfl: float = 0.4,
                  dt_max: float = 1e-2, walls: str | None = "separate", wall_friction: float = 0.0,
                  mass_floor: float = 0.5, contact_distance: float = 0.5,
+                 conservative: bool = False,
                  reorder_interval: int = 50, shifting: float = 0.0, damping: float = 0.0,
                  threads: int | None = None, phase_field: PhaseField | None = None):
         if dim not in (2, 3):
@@ -92,6 +104,11 @@ class Simulation:
         p.cfl = _validate.in_range("cfl", cfl, 0.0, 1.0, lo_open=True)
         p.dt_max = _validate.positive("dt_max", dt_max)
         p.mass_floor = _validate.in_range("mass_floor", mass_floor, 0.0, 1.0, lo_open=True)
+        if not isinstance(conservative, (bool, np.bool_)):
+            raise TypeError(f"conservative must be True or False, got {conservative!r}")
+        p.conservative = bool(conservative)
+        p.filter = _validate.in_range("filter", filter, 0.0, 10.0)
+        p.pair_pressure = _validate.in_range("pair_pressure", pair_pressure, 0.0, 1.0)
         p.contact_distance = _validate.positive("contact_distance", contact_distance, allow_zero=True)
         if int(reorder_interval) < 0:
             raise ValueError(f"reorder_interval must be >= 0, got {reorder_interval!r}")
@@ -398,7 +415,8 @@ class Simulation:
             "dim": self.dim, "spacing": self.spacing, "domain": self.domain,
             "periodic": self.periodic, "gravity": self.gravity,
             "kernel_scale": self.params.kernel_scale, "regularization": self.params.regularization,
-            "blending": self.params.blending, "cfl": self.params.cfl, "dt_max": self.params.dt_max,
+            "blending": self.params.blending, "conservative": self.params.conservative,
+            "filter": self.params.filter, "pair_pressure": self.params.pair_pressure, "cfl": self.params.cfl, "dt_max": self.params.dt_max,
             "shifting": self.params.shifting, "damping": self.params.damping,
             "phase_field": None if self.phase_field is None else self.phase_field.describe(),
             "walls": self.walls, "materials": [m.describe() for m in self.materials],

@@ -14,6 +14,8 @@
 #include "mlsrk/material.hpp"
 #include "mlsrk/mixture.hpp"
 #include "mlsrk/neighbor_grid.hpp"
+#include "mlsrk/pair_pressure.hpp"
+#include "mlsrk/pair_table.hpp"
 #include "mlsrk/particles.hpp"
 #include "mlsrk/phase_field.hpp"
 #include "mlsrk/wall_ghosts.hpp"
@@ -25,10 +27,30 @@ struct SolverParams {
   double kernel_scale = 1.0;      // a / Δx
   double regularization = 1e-3;   // ε
   double guard = 1e-3;            // conditioning guard, see CorrectionParams
+  // Conservative scheme (docs/design.md §3): momentum update with the particle mass,
+  // gradients corrected to reproduce linear fields exactly (pair_table.hpp), positions
+  // moved with the particle velocity, blending increments projected free of net momentum
+  // and angular momentum. Σ m u and Σ x × m u are then kept to round-off by every pass
+  // but gravity, walls, colliders and damping. false: the talk's scheme (lumped mass,
+  // positions moved with u^h), still the default because the conservative one holds a
+  // resting column for fewer steps and loses more energy in a vibrating plate
+  // (docs/design.md §5).
+  bool conservative = false;
   double blending = 0.98;         // α_b: u ← α_b u + (1 − α_b) u^h
+  // Velocity filter (docs/design.md §3): pairs of particles exchange central impulses that
+  // relax the part of their relative velocity the linear field does not reproduce,
+  // δu_ij = u_j − u_i − ½(L_i + L_j)(x_j − x_i), along x_j − x_i, at the rate
+  // filter · c / a (c the sound speed): an artificial viscosity that leaves every linear
+  // velocity field (translation, rotation, uniform strain rate) untouched and conserves
+  // Σ m u and Σ x × m u exactly. It is the damping half of hourglass control
+  // (Ganzenmüller 2015, CMAME 286) for the zero-energy modes of nodal integration. 0: off.
+  double filter = 0.0;
+  // Pair pressure share θ in [0, 1] (pair_pressure.hpp): the part of each fluid's pressure
+  // exerted through central pair forces rather than the Galerkin force. 0: all Galerkin.
+  double pair_pressure = 0.0;
   double cfl = 0.4;               // Δt ≤ cfl Δx / (c + |u|)
   double dt_max = 1e-2;           // user maximum Δt (s)
-  double mass_floor = 0.5;        // lumped mass ≥ mass_floor · m_i (thin neighborhoods)
+  double mass_floor = 0.5;        // lumped mass ≥ mass_floor · m_i (talk's scheme only)
   double contact_distance = 0.5;  // particles within this many Δx of a wall are in contact
   int reorder_interval = 50;      // steps between storage reorderings in cell order (0: never)
   // Particle shifting for fluids (Fickian, Lind et al. 2012, JCP 231; scaled as in Sun et
@@ -59,6 +81,7 @@ enum Pass : int {
   kPhaseField,
   kDeformation,
   kPlasticity,
+  kFilter,
   kAdvection,
   kCheck,
   kPassCount
@@ -66,7 +89,7 @@ enum Pass : int {
 inline const char* pass_name(int p) {
   static const char* names[kPassCount] = {"neighbors", "volume", "correction", "stress",
                                           "momentum",  "boundary", "phase_field", "deformation",
-                                          "plasticity", "advection", "check"};
+                                          "plasticity", "filter", "advection", "check"};
   return names[p];
 }
 
@@ -98,7 +121,8 @@ class Solver {
   // Steps until time `until`, the last step shortened to land on it. Returns steps taken.
   Index advance(double until);
   // Passes 1–3 without moving anything: internal force f_i = −Σ_j σ_j ∇N_i(x_j) V_j and
-  // lumped mass, into force() and lumped_mass() (for conservation checks).
+  // the lumped mass Σ_j N_i(x_j) m_j (a diagnostic: the momentum update divides by the
+  // particle mass m_i), into force() and lumped_mass() (for conservation checks).
   void compute_forces();
 
   ParticleData<Dim>& particles() { return p_; }
@@ -134,6 +158,7 @@ class Solver {
   // 3. acceleration from stress, velocity update, boundary conditions
   void force_gather();
   void momentum_pass(double dt);
+  double update_mass(Index i) const;  // the mass that divides f_i in the momentum update
   void boundary_pass(double dt);
   // 6. velocity gradient, interpolated velocity, F update; F_r from c, return mapping
   void deformation_pass(double dt);
@@ -144,7 +169,8 @@ class Solver {
   void prepare_neighborhoods();  // passes 1 (neighbors, volumes, correction) alone
   // Parameters of particle i (mixed from its concentrations for a mixture).
   MaterialParams particle_params(Index i) const;
-  // 7. position update and velocity blending
+  // 7. velocity filter, position update (and the optional blending)
+  void filter_pass(double dt);
   void advection_pass(double dt);
   void shifting_velocities(double dt);  // u_s into shift_ (zero unless params_.shifting > 0)
   void check_pass();
@@ -180,8 +206,11 @@ class Solver {
   NeighborGrid<Dim> grid_;
   NeighborList neighbors_;
   CorrectionCache<Dim> cache_;
+  PairTable<Dim> pairs_;
+  double pair_norm_ = 1.0;  // c of pair_pressure.hpp
   std::vector<Vec<Dim>> force_, wall_force_, uh_, shift_;
-  std::vector<double> lumped_, pressure_;
+  std::vector<double> lumped_, pressure_, kernel_sum_, wpair_;  // wpair_: θ p⁺ per work row
+  std::vector<Vec<Dim>> filtered_, blend_;
   PhaseFieldParams phase_params_;
   PhaseField<Dim> phase_;
 

@@ -1,0 +1,61 @@
+#include "mlsrk/pair_table.hpp"
+
+#include <algorithm>
+
+namespace mlsrk {
+
+void sort_neighbor_rows(NeighborList& list) {
+  const Index rows = list.rows();
+#pragma omp parallel for schedule(static)
+  for (Index q = 0; q < rows; ++q)
+    std::sort(list.indices.begin() + list.offsets[q], list.indices.begin() + list.offsets[q + 1]);
+}
+
+template <int Dim>
+void build_pair_table(const PeriodicBox<Dim>& box, double a, const Vec<Dim>* x, const double* V,
+                      Index rows, const NeighborList& list, const CorrectionCache<Dim>& cache,
+                      bool linear_gradient_correction, PairTable<Dim>& table) {
+  const Index nnz = list.offsets[rows];
+  table.N.resize(static_cast<size_t>(nnz));
+  table.G.resize(static_cast<size_t>(nnz));
+  table.mirror.resize(static_cast<size_t>(nnz));
+  const double inv_a = 1.0 / a;
+#pragma omp parallel for schedule(static)
+  for (Index q = 0; q < rows; ++q) {
+    const Index begin = list.offsets[q], end = list.offsets[q + 1];
+    Mat<Dim> A = Mat<Dim>::Zero();
+    for (Index s = begin; s < end; ++s) {
+      const Index j = list.indices[s];
+      const Vec<Dim> d = box.displacement(x[q], x[j]);  // x_j − x_q
+      Vec<Dim> grad;
+      table.N[s] = shape_pair<Dim>(cache.b[q], cache.db[q], Vec<Dim>(d * inv_a), V[j], inv_a, grad);
+      table.G[s] = grad;
+      A.noalias() += d * grad.transpose();
+      // Mirror: row j is sorted, so q is found by bisection (j has a row iff j < rows).
+      if (j < rows) {
+        const auto first = list.indices.begin() + list.offsets[j];
+        const auto last = list.indices.begin() + list.offsets[j + 1];
+        const auto it = std::lower_bound(first, last, static_cast<std::int32_t>(q));
+        table.mirror[s] = (it != last && *it == q) ? list.offsets[j] + (it - first) : -1;
+      } else {
+        table.mirror[s] = -1;
+      }
+    }
+    // G ← A⁻ᵀ G makes Σ_j (x_j − x_q) ⊗ G_j = A A⁻¹ = I. A is I + O(ε) wherever the
+    // correction is healthy. Where the conditioning guard has cut a direction out
+    // (collinear or coplanar neighbors, det A → 0) that direction has no gradient to
+    // restore, and a lone point (b = 0) has G = 0: those points keep G as it is.
+    const double det = A.determinant();
+    if (linear_gradient_correction && det > 0.1) {
+      const Mat<Dim> T = A.inverse().transpose();
+      for (Index s = begin; s < end; ++s) table.G[s] = T * table.G[s];
+    }
+  }
+}
+
+template void build_pair_table<2>(const PeriodicBox<2>&, double, const Vec<2>*, const double*, Index,
+                                  const NeighborList&, const CorrectionCache<2>&, bool, PairTable<2>&);
+template void build_pair_table<3>(const PeriodicBox<3>&, double, const Vec<3>*, const double*, Index,
+                                  const NeighborList&, const CorrectionCache<3>&, bool, PairTable<3>&);
+
+}  // namespace mlsrk

@@ -1,0 +1,43 @@
+"""Conservation by construction (issue 12 item 1, docs/design.md §3): with
+conservative=True a jittered elastic body tumbling in zero gravity keeps Σ m u and
+Σ x × m u to round-off, also with blending (projected) and the pair velocity filter on;
+the talk's scheme (default) does not, which the last test pins down as the reason for the
+option. The quick version of benchmarks/conservation.py."""
+import importlib.util
+import pathlib
+
+import numpy as np
+import pytest
+
+_spec = importlib.util.spec_from_file_location(
+    "conservation", pathlib.Path(__file__).parents[1] / "benchmarks" / "conservation.py")
+conservation = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(conservation)
+
+
+@pytest.mark.parametrize("dim,steps", [(2, 400), (3, 60)])
+@pytest.mark.parametrize("extra", [{}, {"blending": 1.0, "filter": 0.5}, {"regularization": 0.0}])
+def test_tumbling_body_keeps_momentum_and_angular_momentum(dim, steps, extra):
+    dP, dL, sim = conservation.tumbling_body(dim, steps, conservative=True, **extra)
+    print(dim, extra, dP, dL)
+    assert dP < 1e-12 and dL < 1e-12
+    assert np.isfinite(sim.positions).all()
+    # it did move: spinning at 5 rad/s for this long turns it by a measurable angle
+    assert sim.time * 5.0 > 0.01
+
+
+def test_talks_scheme_drifts_where_the_conservative_one_does_not():
+    dP, dL, _ = conservation.tumbling_body(2, 400)
+    print(dP, dL)
+    assert dP > 1e-8 and dL > 1e-5
+
+
+def test_filter_leaves_a_rigid_rotation_alone():
+    """The pair filter relaxes only what the linear field does not reproduce: a rigidly
+    spinning body's velocities do not change in one filtered step beyond the step's own
+    (elastic) response, which is the same with the filter off."""
+    _, _, a = conservation.tumbling_body(2, 1, conservative=True, filter=0.0, blending=1.0)
+    _, _, b = conservation.tumbling_body(2, 1, conservative=True, filter=1.0, blending=1.0)
+    ua = a.velocities[np.argsort(a.ids)]
+    ub = b.velocities[np.argsort(b.ids)]
+    assert np.abs(ua - ub).max() < 1e-9 * np.abs(ua).max()
