@@ -6,21 +6,38 @@ import pytest
 
 import mlsrk
 
+import importlib.util, pathlib  # noqa: E401
+_spec = importlib.util.spec_from_file_location(
+    "wall_friction", pathlib.Path(__file__).parents[1] / "benchmarks" / "wall_friction.py")
+wall_friction = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(wall_friction)
 
-@pytest.mark.parametrize("mu", [0.2, 0.4])
-def test_sliding_block_decelerates_at_mu_g(mu):
-    """Coulomb: a block sliding on the floor slows at μg. The wall's push reaches the
-    particles partly through ghosts and partly through the contact condition; the
-    measured mean deceleration over 0.2 s is within 25 % of μg (17 % low at μ = 0.2
-    when this test was written: the normal force builds up as the block settles)."""
-    sim = mlsrk.Simulation(dim=2, spacing=0.01, domain=((0, 0), (3.0, 0.5)), wall_friction=mu)
-    m = mlsrk.NeoHookean(density=1000.0, youngs_modulus=1e6, poisson_ratio=0.3)
-    sim.add(mlsrk.Box((0.1, 0.0), (0.2, 0.05)), m, velocity=(1.0, 0.0))
-    sim.advance(0.2)
-    v = np.average(sim.velocities[:, 0], weights=sim.masses)
-    decel = (1.0 - v) / 0.2
-    print(f"mu={mu}: deceleration {decel:.3f} m/s², μg = {mu * 9.81:.3f}")
-    assert abs(decel - mu * 9.81) < 0.25 * mu * 9.81
+
+@pytest.mark.parametrize("mu,height", [(0.3, 0.05), (0.3, 0.1), (0.3, 0.2), (0.2, 0.05), (0.4, 0.05)])
+def test_sliding_block_decelerates_at_mu_g(mu, height):
+    """Coulomb per contact patch: an elastic block of 5, 10 or 20 rows sliding at 2 m/s on
+    the floor slows at μg (fitted while faster than 0.3 m/s after 0.05 s). Measured within
+    0.2 % (benchmarks/wall_friction.py); per particle and rectified, the friction used to
+    give 0.52–2.6 μg depending on the height."""
+    rec = wall_friction.run(mu, height)
+    assert abs(rec["ratio"] - 1.0) < 0.02
+
+
+def test_sliding_block_decelerates_at_mu_g_3d():
+    """The same in 3D: a 8 × 8 × 5 block sliding at 1 m/s."""
+    sim = mlsrk.Simulation(3, 0.01, ((0, 0, 0), (1.0, 0.2, 0.3)), wall_friction=0.3, threads=1)
+    block = mlsrk.NeoHookean(density=1000.0, youngs_modulus=1e6, poisson_ratio=0.3)
+    sim.add(mlsrk.Box((0.1, 0.05, 0.0), (0.18, 0.13, 0.05)), block, velocity=(1.0, 0.0, 0.0))
+    ts, vs = [], []
+    while sim.time < 0.25:
+        sim.advance(sim.time + 0.02)
+        ts.append(sim.time)
+        vs.append(np.average(sim.velocities[:, 0], weights=sim.masses))
+    ts, vs = np.array(ts), np.array(vs)
+    sel = (ts > 0.05) & (vs > 0.3)
+    ratio = -np.polyfit(ts[sel], vs[sel], 1)[0] / (0.3 * 9.81)
+    print("mu_eff/mu", ratio)
+    assert abs(ratio - 1.0) < 0.02
 
 
 def test_frictionless_block_keeps_sliding():

@@ -413,7 +413,6 @@ template <int Dim>
 void Solver<Dim>::force_gather() {
   const Index n = p_.size();
   force_.resize(static_cast<size_t>(n));
-  wall_force_.resize(static_cast<size_t>(n));
   lumped_.resize(static_cast<size_t>(n));
   const double inv_a = 1.0 / correction_params_.a;
   const double pair_scale = params_.pair_pressure;
@@ -423,7 +422,7 @@ void Solver<Dim>::force_gather() {
   // Σ_i (x_i − x_j) ⊗ ∇N_i(x_j) = I and σ is symmetric.
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
-    Vec<Dim> f = Vec<Dim>::Zero(), f_wall = Vec<Dim>::Zero();
+    Vec<Dim> f = Vec<Dim>::Zero();
     double mass = 0.0;
     for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
       const Index j = neighbors_.indices[s];
@@ -431,7 +430,6 @@ void Solver<Dim>::force_gather() {
       const Index t = pairs_.mirror[s];
       const Vec<Dim> fj = -(wsigma_[j] * pairs_.G[t]) * wV_[j];
       f += fj;
-      if (j >= n) f_wall += fj;  // the part the walls' ghosts exert: the wall's push
       mass += pairs_.N[t] * wm_[j];
     }
     if (pair_scale > 0.0) {
@@ -450,11 +448,9 @@ void Solver<Dim>::force_gather() {
         const double c = pair_norm_ * 0.5 * (p_.V[i] + wV_[j]) * inv_cell;
         const Vec<Dim> fj = -(P * p_.V[i] * wV_[j] * dW / (r * c)) * d;
         f += fj;
-        if (j >= n) f_wall += fj;
       }
     }
     force_[i] = f;
-    wall_force_[i] = f_wall;
     lumped_[i] = mass;
   }
 }
@@ -482,12 +478,42 @@ void Solver<Dim>::momentum_pass(double dt) {
 
 template <int Dim>
 Vec<Dim> Solver<Dim>::constrain(const Vec<Dim>& x, Vec<Dim> v) const {
+  // The normal conditions only: Coulomb friction acts per contact patch (wall_friction).
   const double contact = params_.contact_distance * params_.spacing;
   Vec<Dim> n;
-  for (const auto& c : colliders_)
+  for (auto c : colliders_) {
+    c.friction = 0.0;
     if (c.distance(x, n) < contact) v = c.apply(v, n);
-  if (walls_.enabled && walls_.distance(x, n) < contact) v = walls_.as_collider().apply(v, n);
+  }
+  if (walls_.enabled && walls_.distance(x, n) < contact) {
+    Collider<Dim> wall = walls_.as_collider();
+    wall.friction = 0.0;
+    v = wall.apply(v, n);
+  }
   return v;
+}
+
+template <int Dim>
+int Solver<Dim>::nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal) const {
+  int best_id = -1;
+  double best = range;
+  Vec<Dim> nrm;
+  for (size_t k = 0; k < colliders_.size(); ++k) {
+    const double phi = colliders_[k].distance(x, nrm);
+    if (phi < best) { best = phi; normal = nrm; best_id = static_cast<int>(k); }
+  }
+  if (walls_.enabled) {
+    const double phi = walls_.distance(x, nrm);
+    if (phi < best) {
+      normal = nrm;
+      // wall faces after the colliders: 2 per axis, the low side first
+      int axis = 0;
+      for (int k = 1; k < Dim; ++k)
+        if (std::abs(nrm[k]) > std::abs(nrm[axis])) axis = k;
+      best_id = static_cast<int>(colliders_.size()) + 2 * axis + (nrm[axis] > 0.0 ? 0 : 1);
+    }
+  }
+  return best_id;
 }
 
 template <int Dim>
@@ -495,37 +521,87 @@ void Solver<Dim>::boundary_pass(double dt) {
   PassTimer timer(timings_[kBoundary]);
   const Index n = p_.size();
   if (!colliders_.empty() || walls_.enabled) {
-    const double range = 2.0 * kKernelSupport * correction_params_.a;
+    const double range = kKernelSupport * correction_params_.a;
+    contact_id_.assign(static_cast<size_t>(n), -1);
+    contact_normal_.resize(static_cast<size_t>(n));
+    impulse_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
       if (p_.kinematic[i]) continue;
-      // Coulomb friction from the wall's push (the ghosts' force, normal part), applied
-      // where the push acts: the tangential speed drops by μ |Δv_n|, not below zero.
-      if (wall_force_[i].squaredNorm() > 0.0) {
-        Vec<Dim> nrm, best_n = Vec<Dim>::Zero();
-        double best = range;
-        const Collider<Dim>* nearest = nullptr;
-        for (const auto& c : colliders_) {
-          const double phi = c.distance(p_.x[i], nrm);
-          if (phi < best) { best = phi; best_n = nrm; nearest = &c; }
-        }
-        Collider<Dim> wall = walls_.as_collider();
-        if (walls_.enabled) {
-          const double phi = walls_.distance(p_.x[i], nrm);
-          if (phi < best) { best = phi; best_n = nrm; nearest = &wall; }
-        }
-        if (nearest != nullptr && nearest->friction > 0.0 && nearest->contact != Contact::Sticky) {
-          const double dvn = std::max(0.0, wall_force_[i].dot(best_n)) * dt / update_mass(i);
-          const Vec<Dim> rel = p_.u[i] - nearest->velocity;
-          const Vec<Dim> vt = rel - rel.dot(best_n) * best_n;
-          const double t = vt.norm();
-          if (t > 0.0) p_.u[i] -= vt * (std::min(t, nearest->friction * dvn) / t);
-        }
-      }
+      contact_id_[i] = nearest_obstacle(p_.x[i], range, contact_normal_[i]);
+      // What the obstacles gave this particle in this step: the momentum pass's internal
+      // force (Σ f over a body is the obstacles' push, its internal forces cancel) and the
+      // contact condition's impulse.
+      const Vec<Dim> before = p_.u[i];
       p_.u[i] = constrain(p_.x[i], p_.u[i]);
+      impulse_[i] = p_.m[i] * ((p_.u[i] - before) + force_[i] * (dt / update_mass(i)));
     }
+    coulomb_friction();
   }
   fill_ghosts_velocity();
+}
+
+template <int Dim>
+void Solver<Dim>::coulomb_friction() {
+  // Coulomb friction per contact patch (a material touching one obstacle: a collider or
+  // one face of the domain): the patch's normal impulse J_n is what the obstacle actually
+  // delivered in this step, summed before it is rectified, and the friction impulse
+  // μ max(J_n, 0) is shared by the patch's contact particles in proportion to their mass,
+  // against each one's tangential velocity relative to the obstacle and at most stopping
+  // it. Per particle and rectified (before), the friction of a sliding elastic block
+  // depended on its height: 0.52–2.6 μg.
+  const Index n = p_.size();
+  const int faces = walls_.enabled ? 2 * Dim : 0;
+  const int obstacles = static_cast<int>(colliders_.size()) + faces;
+  const int mats = static_cast<int>(materials_.size());
+  auto friction_of = [&](int o) {
+    const bool wall = o >= static_cast<int>(colliders_.size());
+    const Contact contact = wall ? walls_.contact : colliders_[o].contact;
+    if (contact == Contact::Sticky) return 0.0;
+    return wall ? walls_.friction : colliders_[o].friction;
+  };
+  bool any = false;
+  for (int o = 0; o < obstacles; ++o) any = any || friction_of(o) > 0.0;
+  if (!any) return;
+  // Serial sums in storage order: the same result for any thread count.
+  std::vector<double> Jn(static_cast<size_t>(obstacles * mats), 0.0);
+  std::vector<double> Mc(static_cast<size_t>(obstacles * mats), 0.0);
+  std::vector<std::uint8_t> touching(static_cast<size_t>(obstacles * mats), 0);
+  for (Index i = 0; i < n; ++i)
+    if (contact_id_[i] >= 0) touching[contact_id_[i] * mats + p_.material[i]] = 1;
+  for (Index i = 0; i < n; ++i) {
+    if (p_.kinematic[i]) continue;
+    const int m = p_.material[i];
+    // A wall face is a plane: every particle of the material counts (the body's internal
+    // forces cancel in the sum). A collider's normal varies: only the particles in its
+    // range count.
+    for (int f = 0; f < faces; ++f) {
+      const int o = static_cast<int>(colliders_.size()) + f;
+      if (!touching[o * mats + m]) continue;
+      const int axis = f / 2;
+      const double sign = f % 2 == 0 ? 1.0 : -1.0;
+      Jn[o * mats + m] += sign * impulse_[i][axis];
+    }
+    const int o = contact_id_[i];
+    if (o < 0) continue;
+    Mc[o * mats + m] += p_.m[i];
+    if (o < static_cast<int>(colliders_.size())) Jn[o * mats + m] += impulse_[i].dot(contact_normal_[i]);
+  }
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    const int o = contact_id_[i];
+    if (o < 0) continue;
+    const double mu = friction_of(o);
+    const int key = o * mats + p_.material[i];
+    if (!(mu > 0.0) || !(Jn[key] > 0.0)) continue;
+    const Vec<Dim> vel = o < static_cast<int>(colliders_.size()) ? colliders_[o].velocity : Vec<Dim>::Zero();
+    const Vec<Dim>& nrm = contact_normal_[i];
+    const Vec<Dim> rel = p_.u[i] - vel;
+    const Vec<Dim> vt = rel - rel.dot(nrm) * nrm;
+    const double t = vt.norm();
+    const double dv = mu * Jn[key] / Mc[key];  // the same velocity change for the patch
+    if (t > 0.0) p_.u[i] -= vt * (std::min(t, dv) / t);
+  }
 }
 
 template <int Dim>
@@ -579,7 +655,7 @@ void Solver<Dim>::plasticity_pass(double dt) {
 
 template <int Dim>
 void Solver<Dim>::shifting_velocities(double dt) {
-  if (!(params_.shifting > 0.0)) return;  // advection_pass reads shift_ only when on
+  if (!shifting_on()) return;  // advection_pass reads shift_ only when on
   const Index n = p_.size();
   shift_.assign(static_cast<size_t>(n), Vec<Dim>::Zero());
   double u_max = 0.0;
@@ -590,7 +666,10 @@ void Solver<Dim>::shifting_velocities(double dt) {
   // per-step diffusion D = β a U Δt: a∇C is dimensionless (~ the relative nonuniformity),
   // so |u_s| ~ β U × nonuniformity. D is an explicit diffusion step and is capped at
   // 0.4 a² for stability (Taylor–Green, a = Δx: D = 0.58 a² ran, 1.16 a² diverged).
-  const double D = std::min(params_.shifting * a * u_max * dt, 0.4 * a * a);
+  // The rest floor keeps shifting on in a fluid at rest, where U_max → 0 but the
+  // compressive mode of docs/design.md §5 grows from round-off.
+  const double D = std::min(std::max(params_.shifting * a * u_max * dt, params_.shifting_rest * a * a),
+                            0.4 * a * a);
   const double scale = dt > 0.0 ? D / dt / pow_d<Dim>(a) * inv_a : 0.0;
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
@@ -687,7 +766,7 @@ void Solver<Dim>::advection_pass(double dt) {
     const bool own = params_.conservative;
     Vec<Dim> uh = uh_[i];
     Vec<Dim> move = own ? p_.u[i] : uh;
-    if (params_.shifting > 0.0) {
+    if (shifting_on()) {
       // The shifted particle lands δx = u_s Δt away from the material point it followed:
       // first-order correction of the velocities it carries, u += L δx (Lind et al. 2012).
       const Vec<Dim> du = p_.L[i] * (shift_[i] * dt);

@@ -89,7 +89,7 @@ class Simulation:
                  dt_max: float = 1e-2, walls: str | None = "separate", wall_friction: float = 0.0,
                  mass_floor: float = 0.5, contact_distance: float = 0.5,
                  conservative: bool = False,
-                 reorder_interval: int = 50, shifting: float = 0.0, damping: float = 0.0,
+                 reorder_interval: int = 50, shifting: float = 0.0, shifting_rest: float = 0.0, damping: float = 0.0,
                  threads: int | None = None, phase_field: PhaseField | None = None):
         if dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim!r}")
@@ -114,6 +114,7 @@ class Simulation:
             raise ValueError(f"reorder_interval must be >= 0, got {reorder_interval!r}")
         p.reorder_interval = int(reorder_interval)
         p.shifting = _validate.in_range("shifting", shifting, 0.0, 100.0)
+        p.shifting_rest = _validate.in_range("shifting_rest", shifting_rest, 0.0, 0.4)
         p.damping = _validate.positive("damping", damping, allow_zero=True)
         self.params = p
 

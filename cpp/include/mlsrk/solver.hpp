@@ -58,6 +58,8 @@ struct SolverParams {
   // toward a uniform distribution (per-step β a U_max Δt capped at 0.4 a² for stability).
   // β = 0 (default) is off, the talk's scheme.
   double shifting = 0.0;
+  // Rest floor of the per-step shifting diffusion, in units of a² (0: none).
+  double shifting_rest = 0.0;
   // Mass-proportional velocity damping rate c (1/s): du/dt = f/m + g − c u, integrated
   // implicitly, u ← (u + (f/m + g) Δt) / (1 + c Δt), so any c is stable. For quasi-static
   // problems (dynamic relaxation: settling a pile, a preload) it takes the kinetic energy
@@ -174,14 +176,19 @@ class Solver {
   void advection_pass(double dt);
   void shifting_velocities(double dt);  // u_s into shift_ (zero unless params_.shifting > 0)
   void check_pass();
+  bool shifting_on() const { return params_.shifting > 0.0 || params_.shifting_rest > 0.0; }
   void check_dt(double dt) const;  // throws DivergenceError when Δt collapses
   // Throws DivergenceError naming the step and up to 10 particles for which bad(i) holds
   // ("<what> diverged at step …: k particle(s) with <state>, ids … . <advice>").
   template <class Bad>
   void stop_if_any(Bad bad, const char* what, const char* state, double dt, const char* advice) const;
 
-  // Applies every contact condition to velocity v of a particle at x.
+  // Applies every contact condition (normal part) to velocity v of a particle at x.
   Vec<Dim> constrain(const Vec<Dim>& x, Vec<Dim> v) const;
+  // Index of the nearest obstacle within `range` of x (colliders, then the domain's wall
+  // faces, 2 per axis) and its normal; −1 if none.
+  int nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal) const;
+  void coulomb_friction();  // per contact patch, after the contact conditions
 
   SolverParams params_;
   PeriodicBox<Dim> domain_;
@@ -208,7 +215,10 @@ class Solver {
   CorrectionCache<Dim> cache_;
   PairTable<Dim> pairs_;
   double pair_norm_ = 1.0;  // c of pair_pressure.hpp
-  std::vector<Vec<Dim>> force_, wall_force_, uh_, shift_;
+  std::vector<Vec<Dim>> force_, uh_, shift_;
+  // boundary pass: nearest obstacle in range (−1: none), its normal, the obstacles' impulse
+  std::vector<int> contact_id_;
+  std::vector<Vec<Dim>> contact_normal_, impulse_;
   std::vector<double> lumped_, pressure_, kernel_sum_, wpair_;  // wpair_: θ p⁺ per work row
   std::vector<Vec<Dim>> filtered_, blend_;
   PhaseFieldParams phase_params_;
