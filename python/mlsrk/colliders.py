@@ -22,12 +22,22 @@ class Plane:
     normal: tuple
 
     def __post_init__(self):
-        n = np.asarray(self.normal, dtype=float)
-        if n.ndim != 1 or n.size not in (2, 3) or len(self.point) != n.size:
-            raise ValueError(f"Plane: point and normal must be 2 or 3 numbers each, got "
-                             f"{self.point!r}, {self.normal!r}")
-        if not np.linalg.norm(n) > 0:
+        def vec(name, v):
+            ok = not isinstance(v, (str, bytes)) and hasattr(v, "__len__") and len(v) in (2, 3) \
+                and all(_validate._is_real(x) and np.isfinite(float(x)) for x in v)
+            if not ok:
+                raise ValueError(f"Plane: {name} must be 2 or 3 finite numbers (one per axis), "
+                                 f"got {v!r}")
+            return tuple(float(x) for x in v)
+
+        point, normal = vec("point", self.point), vec("normal", self.normal)
+        if len(point) != len(normal):
+            raise ValueError(f"Plane: point and normal must have as many entries, got "
+                             f"point={self.point!r}, normal={self.normal!r}")
+        if not np.linalg.norm(normal) > 0:
             raise ValueError(f"Plane: normal must be non-zero, got {self.normal!r}")
+        object.__setattr__(self, "point", point)
+        object.__setattr__(self, "normal", normal)
 
     @property
     def dim(self) -> int:
@@ -37,19 +47,42 @@ class Plane:
 def contact_of(name: str, parameter: str = "contact"):
     try:
         return CONTACTS[name]
-    except KeyError:
+    except (KeyError, TypeError):
         raise ValueError(f"{parameter} must be one of {sorted(CONTACTS)}, got {name!r}") from None
+
+
+def reference_point(shape) -> np.ndarray:
+    """The point of `shape` the core moves (its collider's `center` at creation)."""
+    if isinstance(shape, Plane):
+        return np.asarray(shape.point, dtype=float)
+    if isinstance(shape, shapes.Box):
+        return 0.5 * (np.asarray(shape.lo, float) + np.asarray(shape.hi, float))
+    return np.asarray(shape.center, dtype=float)
+
+
+def solid_distance(shape, points, *, inside: bool = False) -> np.ndarray:
+    """Signed distance of points to the solid part of a collider, negative in the solid:
+    the half-space behind a Plane, the shape itself, or (inside=True, a container) the
+    outside of the shape."""
+    x = np.asarray(points, dtype=float)
+    if isinstance(shape, Plane):
+        n = np.asarray(shape.normal, dtype=float)
+        d = (x - np.asarray(shape.point, dtype=float)) @ (n / np.linalg.norm(n))
+    else:
+        d = shape.signed_distance(x)
+    return -d if inside else d
 
 
 def to_core(shape, dim: int, *, contact: str, friction: float, velocity, inside: bool):
     """Translates a Plane or a Box/Sphere/Cylinder of mlsrk.shapes into a core collider."""
     c = _core.Collider2d() if dim == 2 else _core.Collider3d()
+    if not isinstance(shape, (Plane, shapes.Box, shapes.Sphere, shapes.Cylinder)):
+        raise ValueError(f"collider shape must be mlsrk.Plane, Box, Sphere or Cylinder, got "
+                         f"{shape!r}")
     c.contact = contact_of(contact)
     c.friction = _validate.positive("friction", friction, allow_zero=True)
-    c.inside_out = bool(inside)
-    v = np.zeros(dim) if velocity is None else np.asarray(velocity, dtype=float)
-    if v.shape != (dim,) or not np.all(np.isfinite(v)):
-        raise ValueError(f"velocity must be {dim} finite numbers, got {velocity!r}")
+    c.inside_out = _validate.boolean("inside", inside)
+    v = np.zeros(dim) if velocity is None else _validate.vector("velocity", velocity, dim)
     c.velocity = v
     if getattr(shape, "dim", dim) != dim:
         raise ValueError(f"collider is {shape.dim}D but the simulation is {dim}D")

@@ -3,6 +3,7 @@ description; the C++ solver holds the state and runs every loop over particles."
 
 from __future__ import annotations
 
+import math
 import time as _time
 from dataclasses import dataclass, field
 
@@ -15,6 +16,21 @@ from .phase_field import PhaseField
 
 _MATERIAL_TYPES = (Fluid, NeoHookean, *PLASTIC, Mixture)
 
+#: Smallest kernel_scale a/Δx accepted: below 0.9 an elastic block on a jittered lattice
+#: (jitter 0.2) blows up within 0.4 s in 2D (measured for 0.55-0.85; 0.9 and above run).
+MIN_KERNEL_SCALE = 0.9
+#: advance()/run() refuse to start when reaching `until` would take more time steps than
+#: this at the current stable step (a time step collapsed by a mistyped parameter).
+MAX_STEPS = 10**8
+#: ... or more frames than this (fps far above what anyone can watch or store).
+MAX_FRAMES = 10**6
+#: ... or a phase field needing more right-hand-side evaluations per time step.
+MAX_PHASE_EVALUATIONS = 10**5
+# Memory model of _bytes_per_particle (bytes): state at add, total at rest, per neighbour.
+_STATE_BYTES = {2: 330, 3: 490}
+_BASE_BYTES = {2: 450, 3: 600}
+_NEIGHBOR_BYTES = 12
+
 
 @dataclass
 class ParticleGroup:
@@ -22,6 +38,8 @@ class ParticleGroup:
 
     ids: np.ndarray
     material_index: int
+    name: str = ""
+    shape: object = None
 
 
 @dataclass
@@ -79,13 +97,19 @@ class Simulation:
                  mass_floor: float = 0.5, contact_distance: float = 0.5,
                  reorder_interval: int = 50, shifting: float = 0.0, damping: float = 0.0,
                  threads: int | None = None, phase_field: PhaseField | None = None):
-        if dim not in (2, 3):
+        if isinstance(dim, (bool, np.bool_)) or dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim!r}")
+        dim = int(dim)
         self.dim = dim
         self.spacing = _validate.positive("spacing", spacing)
         p = _core.SolverParams()
         p.spacing = self.spacing
-        p.kernel_scale = _validate.in_range("kernel_scale", kernel_scale, 0.0, 4.0, lo_open=True)
+        ks = _validate.number("kernel_scale", kernel_scale, f"in [{MIN_KERNEL_SCALE}, 4.0]")
+        if not MIN_KERNEL_SCALE <= ks <= 4.0:
+            raise ValueError(f"kernel_scale must be in [{MIN_KERNEL_SCALE}, 4.0], got "
+                             f"{kernel_scale!r} (below {MIN_KERNEL_SCALE} spacings the kernel "
+                             f"support holds too few neighbours: an elastic block blows up)")
+        p.kernel_scale = ks
         p.regularization = _validate.positive("regularization", regularization, allow_zero=True)
         p.guard = _validate.positive("guard", guard, allow_zero=True)
         p.blending = _validate.in_range("blending", blending, 0.0, 1.0)
@@ -93,24 +117,31 @@ class Simulation:
         p.dt_max = _validate.positive("dt_max", dt_max)
         p.mass_floor = _validate.in_range("mass_floor", mass_floor, 0.0, 1.0, lo_open=True)
         p.contact_distance = _validate.positive("contact_distance", contact_distance, allow_zero=True)
-        if int(reorder_interval) < 0:
-            raise ValueError(f"reorder_interval must be >= 0, got {reorder_interval!r}")
-        p.reorder_interval = int(reorder_interval)
+        p.reorder_interval = _validate.integer("reorder_interval", reorder_interval, lo=0)
         p.shifting = _validate.in_range("shifting", shifting, 0.0, 100.0)
         p.damping = _validate.positive("damping", damping, allow_zero=True)
         self.params = p
 
-        per = [False] * dim if periodic is None else [bool(v) for v in periodic]
-        if len(per) != dim:
-            raise ValueError(f"periodic must have {dim} entries, got {periodic!r}")
+        if periodic is None:
+            per = [False] * dim
+        else:
+            if isinstance(periodic, (str, bytes)) or not hasattr(periodic, "__len__") \
+                    or len(periodic) != dim:
+                raise ValueError(f"periodic must be {dim} booleans (one per axis), got {periodic!r}")
+            per = [_validate.boolean(f"periodic[{k}]", v) for k, v in enumerate(periodic)]
+        if walls is not None:
+            _validate.choice("walls", walls, tuple(_colliders.CONTACTS))
         if domain is None:
             if any(per):
                 raise ValueError("periodic axes need a domain=((lo...), (hi...))")
             lo, hi = [-1e9] * dim, [1e9] * dim
             walls = None
         else:
-            lo, hi = (np.asarray(v, dtype=float) for v in domain)
-            if lo.shape != (dim,) or hi.shape != (dim,) or not np.all(hi > lo):
+            if isinstance(domain, (str, bytes)) or not hasattr(domain, "__len__") or len(domain) != 2:
+                raise ValueError(f"domain must be ((lo x {dim}), (hi x {dim})), got {domain!r}")
+            lo = _validate.vector("domain lo", domain[0], dim)
+            hi = _validate.vector("domain hi", domain[1], dim)
+            if not np.all(hi > lo):
                 raise ValueError(f"domain must be ((lo x {dim}), (hi x {dim})) with hi > lo, got {domain!r}")
             lo, hi = lo.tolist(), hi.tolist()
             a = p.kernel_scale * self.spacing
@@ -119,14 +150,11 @@ class Simulation:
                     raise ValueError(f"periodic axis {k}: domain length {hi[k] - lo[k]} must be >= 6a = {6 * a}")
         self.domain = (tuple(lo), tuple(hi)) if domain is not None else None
         self.periodic = tuple(per)
-        g = [0.0] * (dim - 1) + [-9.81] if gravity is None else [float(v) for v in gravity]
-        if len(g) != dim:
-            raise ValueError(f"gravity must have {dim} entries, got {gravity!r}")
+        g = [0.0] * (dim - 1) + [-9.81] if gravity is None else \
+            _validate.vector("gravity", gravity, dim).tolist()
         self.gravity = tuple(g)
         if threads is not None:
-            if int(threads) < 1:
-                raise ValueError(f"threads must be >= 1, got {threads!r}")
-            _core.set_num_threads(int(threads))
+            _core.set_num_threads(_validate.threads("threads", threads))
         self.threads = _core.get_max_threads()
 
         cls = _core.Solver2d if dim == 2 else _core.Solver3d
@@ -140,7 +168,10 @@ class Simulation:
         self.materials: list = []
         self._material_index: dict = {}
         self._colliders: list = []
+        self._collider_names: list = []
         self._groups: list = []
+        self._scene_checked = False
+        self._warned_dt = False
         self.phase_field: PhaseField | None = None
         if phase_field is not None:
             self.set_phase_field(phase_field)
@@ -174,8 +205,252 @@ class Simulation:
             raise ValueError(f"concentration must have {len(x)} rows (one per particle), got {c.shape}")
         return np.ascontiguousarray(_materials.concentration_rows(c, k))
 
+    # ---- checks ----------------------------------------------------------------------
+    def _group_name(self, name) -> str:
+        return f"body {len(self._groups)}" if name is None else str(name)
+
+    def _bytes_per_particle(self) -> int:
+        """Estimated memory of one particle once stepping (state, neighbour rows, shape
+        function cache, ghosts): measured 573-608 B in 2D and 1100-1210 B in 3D at
+        kernel_scale 1 (peak RSS per particle, 160 000 / 125 000 particles), growing with
+        the neighbour count (4 kernel_scale)^d by about 10 B per neighbour."""
+        nb = (4.0 * self.params.kernel_scale) ** self.dim
+        return int(_BASE_BYTES[self.dim] + _NEIGHBOR_BYTES * nb)
+
+    def _check_memory(self, n_new: int, name: str, *, estimate: bool = False) -> None:
+        avail = _validate.available_memory()
+        if avail is None:
+            return
+        bpp = self._bytes_per_particle()
+        n_old = int(self._solver.size)
+        need = n_new * bpp + n_old * (bpp - _STATE_BYTES[self.dim])
+        if need > avail:
+            about = "about " if estimate else ""
+            raise ValueError(
+                f"{name}: {about}{n_new} particles at spacing={self.spacing!r}"
+                f"{f' (plus {n_old} already added)' if n_old else ''} need about "
+                f"{_validate.gigabytes(need)} of memory (~{bpp} B per particle in {self.dim}D at "
+                f"kernel_scale {self.params.kernel_scale:g}), more than the "
+                f"{_validate.gigabytes(avail)} available; use a larger spacing (a lower "
+                f"--resolution) or a smaller body")
+
+    def _check_memory_for_shape(self, shape, name: str) -> None:
+        """Before sampling: the particle count of a Box/Sphere/Cylinder is known from its
+        size, so that a mistyped spacing is refused before anything is allocated."""
+        fill = {_shapes.Box: 1.0, _shapes.Sphere: np.pi / 4 if self.dim == 2 else np.pi / 6,
+                _shapes.Cylinder: np.pi / 4}.get(type(shape))
+        if fill is None:
+            return
+        lo, hi = (np.asarray(b, dtype=float) for b in shape.bounds())
+        n = float(np.prod(np.maximum((hi - lo) / self.spacing, 0.0))) * fill
+        if n > _shapes.MAX_LATTICE_POINTS:
+            raise ValueError(f"{name}: spacing={self.spacing!r} gives about {n:.3g} particles in "
+                             f"{shape!r}, more than {_shapes.MAX_LATTICE_POINTS}; use a larger "
+                             f"spacing")
+        self._check_memory(int(0.9 * n), name, estimate=True)
+
+    def _check_inside_domain(self, x: np.ndarray, name: str) -> None:
+        """Particles outside the walls would be projected onto them (a body through a wall
+        collapses onto it)."""
+        if self.domain is None or self.walls is None:
+            return
+        lo, hi = np.asarray(self.domain[0]), np.asarray(self.domain[1])
+        axes = [k for k in range(self.dim) if not self.periodic[k]]
+        if not axes:
+            return
+        out = np.any((x[:, axes] < lo[axes]) | (x[:, axes] > hi[axes]), axis=1)
+        if np.any(out):
+            i = int(np.flatnonzero(out)[0])
+            raise ValueError(f"{name}: {int(out.sum())} of its {len(x)} particles lie outside the "
+                             f"domain lo={list(self.domain[0])}, hi={list(self.domain[1])} "
+                             f"(e.g. at {np.round(x[i], 6).tolist()}): the walls would crush them "
+                             f"onto the boundary; move the body inside the domain or enlarge it")
+
+    def _check_overlap(self, shape, x: np.ndarray, name: str) -> None:
+        """A lattice point more than half a spacing inside an earlier body's shape is a
+        particle the overlap holds twice (double density); touching bodies are fine."""
+        h = self.spacing
+        for g in self._groups:
+            if g.shape is None:
+                continue
+            lo, hi = (np.asarray(b, dtype=float) for b in g.shape.bounds())
+            near = np.all((x >= lo - h) & (x <= hi + h), axis=1)
+            if not np.any(near):
+                continue
+            q = x[near]
+            try:
+                deep = g.shape.signed_distance(q) < -0.5 * h
+            except NotImplementedError:  # meshes: an inside test only
+                deep = g.shape.contains(q) & np.all(
+                    [g.shape.contains(q + o) for o in 0.5 * h * np.vstack([np.eye(self.dim),
+                                                                          -np.eye(self.dim)])],
+                    axis=0)
+            k = int(np.count_nonzero(deep))
+            if k:
+                raise ValueError(f"{name} ({shape!r}) overlaps {g.name} ({g.shape!r}): {k} of its "
+                                 f"{len(x)} particles lie inside {g.name}, where the particles "
+                                 f"would be doubled (twice the density); make the shapes disjoint, "
+                                 f"e.g. mlsrk.Difference(shape, earlier_shape)")
+
+    def _group_of(self, ids: np.ndarray) -> list:
+        firsts = np.array([int(g.ids[0]) for g in self._groups])
+        return [self._groups[int(np.searchsorted(firsts, i, side="right") - 1)] for i in ids]
+
+    def _check_state(self) -> None:
+        """The arrays behind the NumPy views (sim.positions, ...) are the solver's own
+        storage: a NaN position, a rest volume or mass <= 0, a material id out of range or
+        duplicated ids written through them would corrupt memory or the results in the C++
+        core. Checked before every step, advance and run (what the solver itself evolves,
+        F and the current volumes, is left to its own divergence checks)."""
+        s = self._solver
+        n = int(s.size)
+        if n == 0:
+            return
+        ids = s.ids
+
+        def where(rows):
+            rows = np.asarray(rows)[:5]
+            return f"rows {rows.tolist()} (ids {ids[rows].tolist()})"
+
+        for view, label in ((s.positions, "positions"), (s.velocities, "velocities")):
+            ok = np.isfinite(view).all(axis=1)
+            if not ok.all():
+                bad = np.flatnonzero(~ok)
+                raise ValueError(f"sim.{label} must be finite: {bad.size} particle(s) hold "
+                                 f"non-finite values, at {where(bad)}, e.g. "
+                                 f"{view[bad[0]].tolist()} (written through sim.{label}, or "
+                                 f"left by a step that diverged)")
+        # V is recomputed from V0 det F every step; V0 and m persist.
+        for view, label in ((s.rest_volumes, "rest_volumes"), (s.masses, "masses")):
+            ok = np.isfinite(view) & (view > 0.0)
+            if not ok.all():
+                bad = np.flatnonzero(~ok)
+                raise ValueError(f"sim.{label} must be finite and > 0: {bad.size} particle(s) "
+                                 f"violate it, at {where(bad)}, e.g. {float(view[bad[0]])!r}")
+        mat = s.material
+        nmat = len(self.materials)
+        ok = (mat >= 0) & (mat < nmat)
+        if not ok.all():
+            bad = np.flatnonzero(~ok)
+            raise ValueError(f"sim.material_ids must be in [0, {nmat - 1}] (the simulation has "
+                             f"{nmat} materials): {bad.size} particle(s) hold others, at "
+                             f"{where(bad)}, e.g. {int(mat[bad[0]])}")
+        if ids.min() < 0 or ids.max() >= n or np.bincount(ids, minlength=n).max() > 1:
+            counts = np.bincount(np.clip(ids, 0, n - 1), minlength=n)
+            dup = np.flatnonzero(counts > 1)
+            what = (f"id {int(dup[0])} appears {int(counts[dup[0]])} times" if dup.size
+                    else f"ids range over [{int(ids.min())}, {int(ids.max())}]")
+            raise ValueError(f"sim.ids must hold every id 0..{n - 1} once (a permutation): {what}")
+        c = s.concentrations
+        if not np.isfinite(c).all():
+            bad = np.flatnonzero(~np.isfinite(c).all(axis=1))
+            raise ValueError(f"sim.concentrations must be finite: {bad.size} particle(s) hold "
+                             f"non-finite values, at {where(bad)}")
+
+    def check_scene(self) -> None:
+        """The checks run before the first step, callable earlier: bodies inside solid
+        colliders (or outside containers) by more than half a spacing, colliders faster
+        than the time step resolves, a time step or a phase field that cannot make
+        progress. Raises ValueError naming the body and the collider."""
+        self._check_ready()
+        self._check_state()
+        if not self._scene_checked:
+            if self._solver.steps == 0:
+                self._check_bodies_in_colliders()
+            self._check_phase_field_cost()
+            self._scene_checked = True
+        self._check_collider_speeds()
+
+    def _check_bodies_in_colliders(self) -> None:
+        h = self.spacing
+        x = self.positions
+        ids = self.ids
+        for k, (shape, _c, _f, _v, inside) in enumerate(self._colliders):
+            shift = np.asarray(self._solver.collider(k).center) - _colliders.reference_point(shape)
+            q = x - shift  # the collider may have moved (a checkpoint at step 0)
+            d = _colliders.solid_distance(shape, q, inside=inside)
+            deep = d < -0.5 * h
+            if np.any(deep):
+                bad = np.flatnonzero(deep)
+                groups = self._group_of(ids[bad])
+                g = groups[0]
+                cnt = sum(1 for gg in groups if gg is g)
+                where = "outside the container" if inside else "inside the solid"
+                raise ValueError(f"{g.name}: {cnt} of its {len(g.ids)} particles lie {where} "
+                                 f"{self._collider_names[k]} ({shape!r}) by more than half a "
+                                 f"spacing (e.g. at {np.round(x[bad[0]], 6).tolist()}); they would be "
+                                 f"thrown out at the first step. Leave the obstacle out of the "
+                                 f"body, e.g. mlsrk.Difference(body_shape, collider_shape)")
+
+    def _check_collider_speeds(self) -> None:
+        moving = [(k, np.linalg.norm(v)) for k, (_s, _c, _f, v, _i) in enumerate(self._colliders)
+                  if v is not None and np.linalg.norm(v) > 0]
+        if not moving:
+            return
+        dt = self._solver.stable_dt()
+        h = self.spacing
+        for k, speed in moving:
+            if speed * dt > 0.5 * h:
+                raise ValueError(
+                    f"{self._collider_names[k]} moves at {speed:g} m/s, {speed * dt / h:.3g} "
+                    f"spacings per time step (dt = {dt:.3g} s): faster than the step can resolve "
+                    f"(particles would tunnel through it; at most 0.5 spacing per step). Lower "
+                    f"its velocity or set dt_max <= {0.5 * h / speed:.3g} s")
+
+    def _check_phase_field_cost(self) -> None:
+        pf = self.phase_field
+        if pf is None:
+            return
+        euler = float(self._solver.phase_field_dt())
+        dt = float(self._solver.stable_dt())
+        reach = dt / euler if euler > 0 else math.inf
+        if pf.integrator == "euler" or reach <= 0.25:
+            evals = reach
+        else:  # RKL2: up to 64 stages per super-step of reach (s^2 + s - 2)/4
+            evals = 64.0 * math.ceil(reach / 1039.5) if reach > 1039.5 else 64.0
+        self._phase_evaluations = evals
+        if not evals <= MAX_PHASE_EVALUATIONS:
+            raise ValueError(
+                f"the phase field (mobility={pf.mobility!r}, kappa={pf.kappa!r}, barrier="
+                f"{pf.barrier!r}, integrator={pf.integrator!r}) needs about {evals:.3g} "
+                f"evaluations per time step (its explicit limit is {euler:.3g} s, the step "
+                f"{dt:.3g} s), more than {MAX_PHASE_EVALUATIONS:g}: it would not finish. Lower "
+                f"the mobility or kappa" + (", or use integrator='rkl2'" if pf.integrator == "euler" else ""))
+
+    def _check_until(self, until, name: str = "until") -> float:
+        """`until` is a finite time after the current one that the steps can reach."""
+        t0 = self.time
+        u = _validate.number(name, until, f"(s) >= the current time {t0:g}")
+        if u < t0:
+            raise ValueError(f"{name} must be >= the current time {t0!r} s, got {until!r} "
+                             f"(the simulation cannot go back in time)")
+        if u == t0:
+            return u
+        dt = float(self._solver.stable_dt())
+        if not (dt > 0.0) or not (t0 + dt > t0) or not (u - dt < u):
+            raise ValueError(f"the time step {dt:.3g} s is too small to advance time {t0:g} s "
+                             f"(below round-off): {self._fastest_material()}")
+        steps = (u - t0) / dt
+        if steps > MAX_STEPS:
+            raise ValueError(
+                f"{name}={until!r} s is {steps:.3g} time steps of {dt:.3g} s away, more than "
+                f"MAX_STEPS={MAX_STEPS:.0e} (it would not finish): {self._fastest_material()}")
+        return u
+
+    def _fastest_material(self) -> str:
+        mats = [(m.sound_speed, i, m) for i, m in enumerate(self.materials)
+                if hasattr(m, "sound_speed")]
+        if not mats:
+            return "check spacing and dt_max"
+        c, i, m = max(mats, key=lambda t: t[0])
+        keys = {k: getattr(m, k) for k in ("density", "bulk_modulus", "youngs_modulus")
+                if hasattr(m, k)}
+        args = ", ".join(f"{k}={v!r}" for k, v in keys.items())
+        return (f"material {i} ({type(m).__name__}({args})) has sound speed {c:.3g} m/s, which "
+                f"sets the step cfl*spacing/c; check its density and stiffness")
+
     def add(self, shape, material, *, velocity=None, jitter: float = 0.0, seed: int = 0,
-            kinematic: bool = False, concentration=None) -> ParticleGroup:
+            kinematic: bool = False, concentration=None, name: str | None = None) -> ParticleGroup:
         """Fills `shape` (mlsrk.Box, Sphere, Cylinder, ...) with particles on the lattice of
         side `spacing` (jittered by up to jitter·spacing per axis) of `material`, with
         initial `velocity` (d numbers, or a function of positions (n, d) -> (n, d)).
@@ -183,37 +458,67 @@ class Simulation:
         clamp when zero, a driver otherwise) while still carrying stress.
         concentration (Mixture materials only): k phase fractions (Σ = 1), one vector for
         all particles or a function of positions (n, d) -> (n, k); default: pure phase 0.
-        The initial concentrations set each particle's rest density (F_r = I at start)."""
+        The initial concentrations set each particle's rest density (F_r = I at start).
+        name: how errors refer to this body (default "body K", K counted from 0).
+
+        Refused: a shape reaching through a wall of the domain (particles outside it), a
+        shape overlapping an earlier body by more than half a spacing (the overlap would
+        hold particles twice: use mlsrk.Difference), and more particles than the
+        machine's memory holds (checked before sampling)."""
+        if not isinstance(shape, _shapes.Shape):
+            raise ValueError(f"shape must be an mlsrk shape (Box, Sphere, Cylinder, Union, "
+                             f"Intersection, Difference, Mesh), got {shape!r}")
         if getattr(shape, "dim", self.dim) != self.dim:
             raise ValueError(f"shape is {shape.dim}D but the simulation is {self.dim}D")
+        name = self._group_name(name)
+        self._check_memory_for_shape(shape, name)
         x, V = _shapes.sample(shape, self.spacing, jitter=jitter, seed=seed)
         if len(x) == 0:
             raise ValueError(f"shape {shape!r} holds no lattice point at spacing {self.spacing}")
+        self._check_overlap(shape, x, name)
         return self.add_particles(x, V, material, velocity=velocity, kinematic=kinematic,
-                                  concentration=concentration)
+                                  concentration=concentration, name=name, _shape=shape)
 
     def add_particles(self, positions, volumes, material, *, velocity=None,
-                      kinematic: bool = False, concentration=None) -> ParticleGroup:
+                      kinematic: bool = False, concentration=None,
+                      name: str | None = None, _shape=None) -> ParticleGroup:
         """Adds particles at given positions (n, d) with volumes (n,) or one number (m^d);
         concentration as in add()."""
         if self._solver.steps > 0:
             raise ValueError("particles can only be added before the first step")
+        name = self._group_name(name)
         x = _validate.points("positions", positions, self.dim)
         V = _validate.volumes("volumes", volumes, len(x))
+        if len(x) == 0:
+            raise ValueError(f"{name}: positions must hold at least one particle, got shape {x.shape}")
         if velocity is None:
             u = np.zeros_like(x)
         elif callable(velocity):
             u = np.asarray(velocity(x.copy()), dtype=float)
+            if u.shape != x.shape or not np.all(np.isfinite(u)):
+                raise ValueError(f"velocity (a function) must return finite values of shape "
+                                 f"{x.shape}, got shape {u.shape}")
         else:
-            u = np.broadcast_to(np.asarray(velocity, dtype=float), x.shape).copy()
-        if u.shape != x.shape or not np.all(np.isfinite(u)):
-            raise ValueError(f"velocity must give finite values of shape {x.shape}, got {u.shape}")
+            arr = velocity if isinstance(velocity, np.ndarray) else None
+            if arr is not None and arr.ndim == 2:  # one velocity per particle
+                u = np.asarray(arr, dtype=float)
+                if u.shape != x.shape or not np.all(np.isfinite(u)):
+                    raise ValueError(f"velocity must be {self.dim} finite numbers or an array of "
+                                     f"shape {x.shape} (one row per particle), got an array of "
+                                     f"shape {u.shape}")
+                u = u.copy()
+            else:
+                u = np.broadcast_to(_validate.vector("velocity", velocity, self.dim), x.shape).copy()
+        kinematic = _validate.boolean("kinematic", kinematic)
+        self._check_inside_domain(x, name)
+        self._check_memory(len(x), name)
         c = self._concentrations_for(material, concentration, x)
         k = self._material(material)
         first = self._solver.size
         self._solver.add_particles(x, V, np.ascontiguousarray(u), k, bool(kinematic), c)
-        group = ParticleGroup(np.arange(first, first + len(x)), k)
+        group = ParticleGroup(np.arange(first, first + len(x)), k, name, _shape)
         self._groups.append(group)
+        self._scene_checked = False
         return group
 
     def set_hydrostatic(self, group: ParticleGroup | None = None) -> None:
@@ -241,13 +546,21 @@ class Simulation:
             F[k] = (J ** (1.0 / self.dim))[:, None, None] * np.eye(self.dim)
 
     def add_collider(self, shape, *, contact: str = "slip", friction: float = 0.0, velocity=None,
-                     inside: bool = False) -> int:
+                     inside: bool = False, name: str | None = None) -> int:
         """Adds an obstacle: mlsrk.Plane, or an mlsrk Box/Sphere/Cylinder (solid inside, or a
         container holding the particles with inside=True). contact: "sticky", "slip" or
-        "separate"; friction: Coulomb μ ≥ 0; velocity: prescribed translation (m/s)."""
+        "separate"; friction: Coulomb μ ≥ 0; velocity: prescribed translation (m/s).
+        name: how errors refer to it (default "collider K"). Before the first step a body
+        lying inside a solid collider (or outside a container) by more than half a spacing
+        is refused, and so is a collider moving more than half a spacing per time step."""
+        if velocity is not None:
+            velocity = tuple(_validate.vector("velocity", velocity, self.dim).tolist())
+        inside = _validate.boolean("inside", inside)
         c = _colliders.to_core(shape, self.dim, contact=contact, friction=friction,
                                velocity=velocity, inside=inside)
         self._colliders.append((shape, contact, friction, velocity, inside))
+        self._collider_names.append(f"collider {len(self._collider_names)}" if name is None else str(name))
+        self._scene_checked = False
         return self._solver.add_collider(c)
 
     def set_phase_field(self, phase_field: PhaseField | None) -> None:
@@ -321,26 +634,54 @@ class Simulation:
         return self._solver.stable_dt()
 
     def step(self, dt: float | None = None) -> float:
-        """One time step (adaptive when dt is None). Returns the step taken (s)."""
-        self._check_ready()
+        """One time step (adaptive when dt is None). Returns the step taken (s).
+
+        An explicit dt above stable_dt() (the CFL, viscosity and gravity limits) warns
+        (MlsrkWarning, once per simulation): the explicit scheme then gains energy, and a
+        prescribed dt skips the core's runaway check."""
+        self.check_scene()
         if dt is not None:
             dt = _validate.positive("dt", dt)
+            if not self.time + dt > self.time:
+                raise ValueError(f"dt={dt!r} is below the round-off of the current time "
+                                 f"{self.time!r} s: the step would not advance time")
+            stable = float(self._solver.stable_dt())
+            if dt > stable * (1.0 + 1e-9) and not self._warned_dt:
+                self._warned_dt = True
+                _validate.warn(f"step(dt={dt!r}) is {dt / stable:.3g} times the stable time step "
+                               f"{stable:.3g} s (CFL, viscosity, gravity): the explicit scheme "
+                               f"gains energy and blows up, and a prescribed dt skips the "
+                               f"runaway check; call step() for adaptive steps")
         return self._solver.step(0.0 if dt is None else dt)
 
     def advance(self, until: float) -> int:
-        """Adaptive steps until time `until` (s), landing on it. Returns steps taken."""
-        self._check_ready()
-        return self._solver.advance(float(until))
+        """Adaptive steps until time `until` (s), landing on it. Returns steps taken.
+        `until` must be finite and not before the current time; a time step too small to
+        reach it in MAX_STEPS steps is refused before the first step."""
+        self.check_scene()
+        until = self._check_until(until)
+        return self._solver.advance(until)
 
     def run(self, until: float, *, fps: float = 30.0, output: str | None = None,
             progress: bool = True, fields=None) -> RunSummary:
         """Runs to time `until` (s), writing a frame every 1/fps s (and at t = now) to the
-        HDF5 file `output` if given. Frames are flushed as they are written."""
-        self._check_ready()
-        until = _validate.positive("until", until)
+        HDF5 file `output` if given. Frames are flushed as they are written.
+
+        Everything is checked before `output` is touched (until after the current time,
+        fps, field names, frame and step counts, the output folder); an existing file is
+        replaced only once the new one holds its first frame, and a file another process
+        is writing is refused (see mlsrk.output.FrameWriter)."""
+        self.check_scene()
         fps = _validate.positive("fps", fps)
+        until = self._check_until(until)
+        if not until > self.time:
+            raise ValueError(f"until must be after the current time {self.time!r} s, got {until!r}")
         t0 = self.time
         n_frames = max(1, int(np.floor((until - t0) * fps + 1e-9)))
+        if n_frames > MAX_FRAMES:
+            raise ValueError(f"fps={fps!r} from t = {t0:g} s to until={until!r} s makes {n_frames} "
+                             f"frames, more than MAX_FRAMES={MAX_FRAMES}; lower fps")
+        fields = self._check_fields(fields)
         times = [t0 + (k + 1) / fps for k in range(n_frames)]
         if times[-1] < until - 1e-12:
             times.append(until)
@@ -348,16 +689,18 @@ class Simulation:
             times[-1] = until
         writer = None
         if output is not None:
-            from .output import FrameWriter
+            from .output import FrameWriter, check_disk_space
+            check_disk_space(output, self._frame_bytes(fields) * (len(times) + 1))
             writer = FrameWriter(output, self.dim, attributes=self.describe())
-            self._write_frame(writer, fields)
         bar = None
-        if progress:
-            from tqdm import tqdm
-            bar = tqdm(total=len(times), unit="frame", desc="mlsrk", leave=True)
         steps0, wall0 = self.steps, _time.perf_counter()
         self._solver.reset_timings()
         try:
+            if writer is not None:
+                self._write_frame(writer, fields)
+            if progress:
+                from tqdm import tqdm
+                bar = tqdm(total=len(times), unit="frame", desc="mlsrk", leave=True)
             for t in times:
                 self._solver.advance(t)
                 if writer is not None:
@@ -373,8 +716,38 @@ class Simulation:
         return RunSummary(self.steps - steps0, len(times), _time.perf_counter() - wall0,
                           self.time - t0, self.timings, output)
 
+    def field_names(self) -> list:
+        """Names of the per-particle fields a results file of this simulation can hold."""
+        names = ["velocity", "material", "pressure", "J", "volume", "stress", "id"]
+        if self._solver.has_plastic:
+            names.append("plastic_J")
+        if self._solver.has_mixture or self.phase_field is not None:
+            names.append("concentration")
+        return names
+
+    def _check_fields(self, fields):
+        if fields is None:
+            return None
+        if isinstance(fields, str) or not hasattr(fields, "__iter__"):
+            raise ValueError(f"fields must be a list of field names, got {fields!r}")
+        fields = list(fields)
+        known = self.field_names()
+        bad = [f for f in fields if f not in known]
+        if bad:
+            raise ValueError(f"fields: unknown field {bad[0]!r}; this simulation has "
+                             f"{', '.join(known)}")
+        return fields
+
+    def _frame_bytes(self, fields) -> int:
+        comps = {"velocity": 3, "material": 0.5, "pressure": 1, "J": 1, "volume": 1,
+                 "stress": 9, "id": 1, "plastic_J": 1, "concentration": 4}
+        names = self.field_names() if fields is None else fields
+        per = 8 * (3 + 2 + sum(comps.get(n, 1) for n in names))
+        return int(per * self.num_particles + 4096)
+
     def frame_fields(self, fields=None) -> dict:
         """Per-particle fields in id order, as written to results files."""
+        fields = self._check_fields(fields)
         order = np.argsort(self.ids, kind="stable")
         J = np.linalg.det(self.F)
         all_fields = {
