@@ -8,6 +8,7 @@ load_scene() for TOML scene files; shape_functions(); threads."""
 
 from . import _core
 from ._core import DivergenceError
+from ._validate import MlsrkWarning
 from .colliders import Plane
 from .materials import Fluid, Mixture, NeoHookean, Sand, Snow, VonMises
 from .phase_field import PhaseField
@@ -23,9 +24,9 @@ __version__ = "0.1.0"
 
 def set_num_threads(n: int) -> None:
     """Threads used by the C++ core's parallel loops (OpenMP)."""
-    if int(n) < 1:
-        raise ValueError(f"n must be >= 1, got {n!r}")
-    _core.set_num_threads(int(n))
+    from . import _validate
+
+    _core.set_num_threads(_validate.threads("n", n))
 
 
 def get_num_threads() -> int:
@@ -33,7 +34,7 @@ def get_num_threads() -> int:
 
 
 __all__ = [
-    "Simulation", "ParticleGroup", "RunSummary", "DivergenceError",
+    "Simulation", "ParticleGroup", "RunSummary", "DivergenceError", "MlsrkWarning",
     "Fluid", "NeoHookean", "Snow", "Sand", "VonMises", "Mixture", "PhaseField",
     "Box", "Sphere", "Cylinder", "Union", "Intersection", "Difference", "Plane", "Mesh", "sample",
     "FrameWriter", "read_results", "load_scene", "SceneError",

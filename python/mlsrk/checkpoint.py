@@ -12,17 +12,30 @@ it makes a resumed run bit-identical at the same thread count), the time, the st
     /colliders/center   (colliders, dim)
 
 Files are written to a temporary name and renamed, so a crash never leaves a torn
-checkpoint."""
+checkpoint; a full disk or a file-size limit is found before writing (or raises OSError
+naming the file while writing, through a Python file object) and leaves the previous
+checkpoint as it was. Loading reads and checks every array (shapes, finite positions and
+velocities, volumes and masses > 0, material ids in range, each id once) before any of
+it enters the simulation: a damaged checkpoint is refused with CheckpointError naming
+the file, and the simulation is left unchanged."""
 
 from __future__ import annotations
 
+import errno
 import json
+import math
 import os
 
 import h5py
 import numpy as np
 
-__all__ = ["STATE_FIELDS", "save_checkpoint", "load_checkpoint", "read_checkpoint_meta"]
+__all__ = ["STATE_FIELDS", "save_checkpoint", "load_checkpoint", "read_checkpoint_meta",
+           "CheckpointError"]
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be used: not one, damaged, or of another scene. The message
+    starts with the file's path."""
 
 FORMAT = "mlsrk-checkpoint"
 FORMAT_VERSION = 1
@@ -36,80 +49,165 @@ STATE_FIELDS = ("positions", "velocities", "volumes", "rest_volumes", "masses", 
 def save_checkpoint(sim, path, meta: dict | None = None) -> str:
     """Writes the state of `sim` to `path` (atomically); `meta` (JSON-able dict) is stored
     with it and returned by load_checkpoint/read_checkpoint_meta."""
+    from .output import _check_output_path, _io_error, check_disk_space
+
     path = os.fspath(path)
-    tmp = path + ".tmp"
+    try:
+        meta_json = json.dumps(meta or {}, allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"meta must be a JSON-able dict (strict JSON), got {meta!r}: {e}") from None
+    _check_output_path(path)
+    tmp = f"{path}.tmp-{os.getpid()}"
     s = sim._solver
-    with h5py.File(tmp, "w") as f:
-        f.attrs["format"] = FORMAT
-        f.attrs["format_version"] = np.int64(FORMAT_VERSION)
-        f.attrs["dim"] = np.int64(sim.dim)
-        f.attrs["time"] = np.float64(s.time)
-        f.attrs["steps"] = np.int64(s.steps)
-        f.attrs["num_particles"] = np.int64(s.size)
-        f.attrs["mlsrk_version"] = __import__("mlsrk").__version__
-        f.attrs["meta"] = json.dumps(meta or {})
-        # The phase field's stability estimate decides its substeps: part of the state.
-        f.attrs["phase_field_laplacian_radius"] = np.float64(s.phase_field_laplacian_radius)
-        g = f.create_group("particles")
-        for name in STATE_FIELDS:
-            g.create_dataset(name, data=np.array(getattr(s, name)))
-        n_col = len(sim._colliders)
-        centers = np.array([np.asarray(s.collider(k).center) for k in range(n_col)],
-                           dtype=np.float64).reshape(n_col, sim.dim)
-        f.create_group("colliders").create_dataset("center", data=centers)
-    os.replace(tmp, path)
+    arrays = {name: np.array(getattr(s, name)) for name in STATE_FIELDS}
+    need = sum(a.nbytes for a in arrays.values()) + (64 << 10)
+    check_disk_space(tmp, need, what="checkpoint")
+    try:
+        with open(tmp, "wb", buffering=0) as fo, h5py.File(fo, "w") as f:
+            f.attrs["format"] = FORMAT
+            f.attrs["format_version"] = np.int64(FORMAT_VERSION)
+            f.attrs["dim"] = np.int64(sim.dim)
+            f.attrs["time"] = np.float64(s.time)
+            f.attrs["steps"] = np.int64(s.steps)
+            f.attrs["num_particles"] = np.int64(s.size)
+            f.attrs["mlsrk_version"] = __import__("mlsrk").__version__
+            f.attrs["meta"] = meta_json
+            # The phase field's stability estimate decides its substeps: part of the state.
+            f.attrs["phase_field_laplacian_radius"] = np.float64(s.phase_field_laplacian_radius)
+            g = f.create_group("particles")
+            for name in STATE_FIELDS:
+                g.create_dataset(name, data=arrays[name], fletcher32=arrays[name].size > 0)
+            n_col = len(sim._colliders)
+            centers = np.array([np.asarray(s.collider(k).center) for k in range(n_col)],
+                               dtype=np.float64).reshape(n_col, sim.dim)
+            f.create_group("colliders").create_dataset("center", data=centers)
+        os.replace(tmp, path)
+    except (OSError, RuntimeError) as e:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise _io_error(e, path, "cannot write the checkpoint (the previous one, if any, is "
+                                 "kept)") from None
     return path
+
+
+def _open(path):
+    path = os.fspath(path)
+    if os.path.isdir(path):
+        raise CheckpointError(f"{path}: a folder, not a checkpoint")
+    if not os.path.exists(path):
+        raise FileNotFoundError(errno.ENOENT, "no checkpoint there", path)
+    try:
+        return h5py.File(path, "r")
+    except OSError as e:
+        raise CheckpointError(f"{path}: not a readable checkpoint (truncated or damaged?): {e}") from None
 
 
 def read_checkpoint_meta(path) -> dict:
     """The attributes of a checkpoint (time, steps, ...) and its `meta` dict under 'meta'."""
-    with h5py.File(os.fspath(path), "r") as f:
+    path = os.fspath(path)
+    with _open(path) as f:
         if f.attrs.get("format") != FORMAT:
-            raise ValueError(f"{os.fspath(path)!r} is not an mlsrk checkpoint")
-        out = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()
-               if k != "meta"}
-        out["meta"] = json.loads(f.attrs["meta"])
+            raise CheckpointError(f"{path}: not an mlsrk checkpoint (format attribute "
+                                  f"{f.attrs.get('format')!r})")
+        try:
+            out = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()
+                   if k != "meta"}
+            out["meta"] = json.loads(f.attrs["meta"])
+        except (KeyError, ValueError, TypeError, OSError) as e:
+            raise CheckpointError(f"{path}: damaged checkpoint: its meta is not JSON ({e})") from None
+        if not isinstance(out["meta"], dict):
+            raise CheckpointError(f"{path}: damaged checkpoint: meta is not a JSON object")
+        for key, kind in (("dim", int), ("time", float), ("steps", int), ("num_particles", int)):
+            v = out.get(key)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or \
+                    (kind is int and not float(v).is_integer()) or not math.isfinite(v) or v < 0:
+                raise CheckpointError(f"{path}: damaged checkpoint: attribute {key} = {v!r}")
         return out
 
 
 def load_checkpoint(sim, path) -> dict:
     """Overwrites the state of `sim` (built from the same scene: same dimension, particle
-    count, materials and colliders) with the checkpoint at `path`; returns its meta."""
+    count, materials and colliders) with the checkpoint at `path`; returns its meta.
+    Everything is read and checked first: on any error the simulation is unchanged."""
     path = os.fspath(path)
+    a = read_checkpoint_meta(path)
     s = sim._solver
-    with h5py.File(path, "r") as f:
-        if f.attrs.get("format") != FORMAT:
-            raise ValueError(f"{path!r} is not an mlsrk checkpoint (format attribute)")
-        if int(f.attrs["dim"]) != sim.dim:
-            raise ValueError(f"checkpoint {path!r} is {int(f.attrs['dim'])}D, the simulation "
-                             f"{sim.dim}D")
-        n = int(f.attrs["num_particles"])
-        if n != s.size:
-            raise ValueError(f"checkpoint {path!r} holds {n} particles, the simulation {s.size}: "
-                             f"build it from the same scene and resolution")
-        g = f["particles"]
-        n_mat = len(sim.materials)
-        for name in STATE_FIELDS:
-            view = getattr(s, name)
-            data = g[name][()]
-            if data.shape != view.shape or data.dtype != view.dtype:
-                raise ValueError(f"checkpoint {path!r}: particles/{name} has shape {data.shape} "
-                                 f"{data.dtype}, the simulation {view.shape} {view.dtype}")
-            if name == "material" and data.size and int(data.max()) >= n_mat:
-                raise ValueError(f"checkpoint {path!r} uses material {int(data.max())}, the "
-                                 f"simulation has {n_mat} materials")
-            view[...] = data
-        centers = f["colliders/center"][()]
-        if len(centers) != len(sim._colliders):
-            raise ValueError(f"checkpoint {path!r} has {len(centers)} colliders, the "
-                             f"simulation {len(sim._colliders)}")
-        for k, c in enumerate(centers):
-            col = s.collider(k)
-            col.center = c
-            s.set_collider(k, col)
-        s.set_time(float(f.attrs["time"]))
-        s.set_steps(int(f.attrs["steps"]))
-        sim._sync_phase_field()
-        s.phase_field_laplacian_radius = float(f.attrs.get("phase_field_laplacian_radius", 0.0))
-        meta = json.loads(f.attrs["meta"])
-    return meta
+    if int(a["dim"]) != sim.dim:
+        raise CheckpointError(f"{path}: checkpoint is {int(a['dim'])}D, the simulation {sim.dim}D")
+    n = int(a["num_particles"])
+    if n != s.size:
+        raise CheckpointError(f"{path}: checkpoint holds {n} particles, the simulation "
+                              f"{s.size}: build it from the same scene and resolution")
+    data = {}
+    try:
+        with _open(path) as f:
+            g = f["particles"]
+            for name in STATE_FIELDS:
+                view = getattr(s, name)
+                if name not in g:
+                    raise CheckpointError(f"{path}: damaged checkpoint: particles/{name} is missing")
+                d = g[name][()]
+                if d.shape != view.shape or d.dtype != view.dtype:
+                    raise CheckpointError(f"{path}: particles/{name} has shape {d.shape} {d.dtype}, "
+                                          f"the simulation {view.shape} {view.dtype}")
+                data[name] = d
+            centers = f["colliders/center"][()]
+            radius = float(f.attrs.get("phase_field_laplacian_radius", 0.0))
+    except CheckpointError:
+        raise
+    except (OSError, RuntimeError, KeyError, ValueError, TypeError) as e:
+        raise CheckpointError(f"{path}: damaged checkpoint ({type(e).__name__}: {e})") from None
+    _check_state_arrays(path, data, len(sim.materials))
+    if centers.ndim != 2 or len(centers) != len(sim._colliders) or \
+            (len(centers) and centers.shape[1] != sim.dim) or not np.all(np.isfinite(centers)):
+        raise CheckpointError(f"{path}: checkpoint has {len(centers)} colliders of shape "
+                              f"{centers.shape}, the simulation {len(sim._colliders)}")
+    if not math.isfinite(a["time"]) or not math.isfinite(radius):
+        raise CheckpointError(f"{path}: damaged checkpoint: time {a['time']!r}")
+    for name in STATE_FIELDS:
+        getattr(s, name)[...] = data[name]
+    for k, c in enumerate(centers):
+        col = s.collider(k)
+        col.center = c
+        s.set_collider(k, col)
+    s.set_time(float(a["time"]))
+    s.set_steps(int(a["steps"]))
+    sim._sync_phase_field()
+    s.phase_field_laplacian_radius = radius
+    sim._scene_checked = False
+    return a["meta"]
+
+
+def _check_state_arrays(path: str, d: dict, n_mat: int) -> None:
+    """What the core must never see (a NaN position corrupts the neighbour grid)."""
+    def bad(name, what, rows):
+        rows = np.flatnonzero(rows)
+        raise CheckpointError(f"{path}: damaged checkpoint: particles/{name} {what} at "
+                              f"{rows.size} particle(s), rows {rows[:5].tolist()}")
+
+    for name in ("positions", "velocities", "F", "concentrations", "volumes", "plastic_J",
+                 "mixing_J", "stress", "velocity_gradient"):
+        a = d[name].reshape(len(d[name]), -1)
+        ok = np.isfinite(a).all(axis=1)
+        if not ok.all():
+            bad(name, "is not finite", ~ok)
+    for name in ("rest_volumes", "masses"):
+        ok = np.isfinite(d[name]) & (d[name] > 0)
+        if not ok.all():
+            bad(name, "is not finite and > 0", ~ok)
+    m = d["material"]
+    if m.size and (m.min() < 0 or m.max() >= n_mat):
+        bad("material", f"is outside [0, {n_mat - 1}] (the simulation has {n_mat} materials)",
+            (m < 0) | (m >= n_mat))
+    ids = d["ids"]
+    n = len(ids)
+    if n and (ids.min() < 0 or ids.max() >= n):
+        bad("ids", f"is outside [0, {n - 1}]", (ids < 0) | (ids >= n))
+    if n:
+        counts = np.bincount(ids, minlength=n)
+        if counts.max() > 1:
+            dup = int(np.flatnonzero(counts > 1)[0])
+            raise CheckpointError(f"{path}: damaged checkpoint: particles/ids holds id {dup} "
+                                  f"{int(counts[dup])} times (each id must appear once)")

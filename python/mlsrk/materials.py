@@ -42,7 +42,10 @@ class Fluid:
         _validate.in_range("gamma", self.gamma, 1.0, 20.0)
         if self.volume_correction is True:
             object.__setattr__(self, "volume_correction", 0.05)
-        _validate.in_range("volume_correction", float(self.volume_correction), 0.0, 1.0)
+        elif self.volume_correction is False:
+            object.__setattr__(self, "volume_correction", 0.0)
+        _validate.in_range("volume_correction", self.volume_correction, 0.0, 1.0)
+        _validate.boolean("tension", self.tension)
 
     @property
     def sound_speed(self) -> float:
@@ -114,6 +117,14 @@ def _check_elastic(m) -> None:
     _validate.in_range("poisson_ratio", m.poisson_ratio, -1.0, 0.5, lo_open=True, hi_open=True)
     _validate.positive("viscosity", m.viscosity, allow_zero=True)
     _validate.positive("bulk_viscosity", m.bulk_viscosity, allow_zero=True)
+
+
+def _degrees_warning(name: str, value) -> None:
+    """Angles are in degrees; a value below π/2 looks like radians (0.6 rad = 34.4°)."""
+    v = float(value)
+    if 0.0 < v < math.pi / 2:
+        _validate.warn(f"{name}={value!r} is taken in degrees ({v:g}°, nearly frictionless); "
+                       f"if you meant radians, pass {math.degrees(v):.4g}", stacklevel=5)
 
 
 def _lame(E: float, nu: float) -> tuple[float, float]:
@@ -236,7 +247,9 @@ class Sand(_Elastoplastic):
         self._check_elastic()
         _validate.in_range("friction_angle", self.friction_angle, 0.0, 90.0, lo_open=True,
                            hi_open=True)
+        _degrees_warning("friction_angle", self.friction_angle)
         _validate.positive("cohesion", self.cohesion, allow_zero=True)
+        _validate.boolean("volume_correction", self.volume_correction)
         if (self.dynamic_friction_angle is None) != (self.grain_diameter is None):
             raise ValueError("dynamic_friction_angle and grain_diameter go together (μ(I) "
                              f"friction needs both), got dynamic_friction_angle="
@@ -244,6 +257,7 @@ class Sand(_Elastoplastic):
         if self.dynamic_friction_angle is not None:
             _validate.in_range("dynamic_friction_angle", self.dynamic_friction_angle,
                                float(self.friction_angle), 90.0, lo_open=True, hi_open=True)
+            _degrees_warning("dynamic_friction_angle", self.dynamic_friction_angle)
             _validate.positive("grain_diameter", self.grain_diameter)
         _validate.positive("inertial_number_i0", self.inertial_number_i0)
 

@@ -36,7 +36,16 @@ and returns the arrays with their original shape and dtype, bit for bit (bool is
 as uint8). The set of fields, their shapes and dtypes are fixed by the first frame.
 
 Crash safety: ``write_frame`` validates everything first, appends, updates
-``Steps/NSteps`` last, then calls ``h5py.File.flush()``. A process killed between frames
+``Steps/NSteps`` last, then calls ``h5py.File.flush()``. HDF5 writes through a Python
+file object, so that a full disk or a file-size limit raises OSError (HDF5's own driver
+crashed the process there); before each frame the free space and the file-size limit are
+compared with what the frame can take, so that a disk that fills up ends the run with an
+error naming the file while the frames written so far stay readable. Every chunked
+dataset has HDF5's Fletcher-32 checksum: a damaged file reads as an error, never as wrong
+frames. A new file is written under a temporary name and renamed over an existing one
+only once it holds its first frame (or is closed); ``NAME.lock`` next to it, locked while
+a writer is open, makes a second writer of the same file refuse before it touches
+anything. A process killed between frames
 leaves a file that both ``read_results`` and VTK read with every frame written so far.
 The file is not opened in SWMR mode (``NSteps`` is an attribute, which SWMR cannot
 update), so another process should read it only after the writer is closed or killed; a
@@ -45,6 +54,7 @@ kill in the middle of a write can leave HDF5 metadata inconsistent.
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import numbers
@@ -53,7 +63,13 @@ import os
 import h5py
 import numpy as np
 
-__all__ = ["FrameWriter", "Results", "read_results"]
+__all__ = ["FrameWriter", "Results", "read_results", "ResultsError", "check_disk_space",
+           "WriterLock"]
+
+
+class ResultsError(ValueError):
+    """A results file that cannot be read: not one, truncated or damaged. The message
+    starts with the file's path."""
 
 FORMAT = "mlsrk-frames"
 FORMAT_VERSION = 1
@@ -91,13 +107,104 @@ def _append(ds, values):
 def _extendable(group, name, tail, dtype, rows, compression=None):
     return group.create_dataset(name, shape=(0,) + tuple(tail), maxshape=(None,) + tuple(tail),
                                 chunks=(max(1, rows),) + tuple(tail), dtype=dtype,
-                                compression=compression)
+                                compression=compression, fletcher32=True)
+
+
+def _file_limit() -> int | None:
+    """RLIMIT_FSIZE, the largest file this process may write (None: unlimited)."""
+    try:
+        import resource
+        soft = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+        return None if soft == resource.RLIM_INFINITY else int(soft)
+    except (ImportError, OSError, ValueError):
+        return None
+
+
+def check_disk_space(path, need: int, *, current: int = 0, what: str = "results") -> None:
+    """Raises OSError (ENOSPC/EFBIG) naming `path` when `need` more bytes cannot be written
+    to it: more than the free space of its file system, or beyond the file-size limit
+    (ulimit -f) for a file now `current` bytes long."""
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        st = os.statvfs(folder)
+        free = st.f_bavail * st.f_frsize
+    except OSError:
+        free = None
+    if free is not None and need > free:
+        raise OSError(errno.ENOSPC, f"not enough disk space for the {what}: about "
+                                    f"{need / 1e6:.3g} MB needed, {free / 1e6:.3g} MB free "
+                                    f"in {folder}", path)
+    limit = _file_limit()
+    if limit is not None and current + need > limit:
+        raise OSError(errno.EFBIG, f"the {what} would grow past the file-size limit of "
+                                   f"{limit} bytes (ulimit -f): {current} + about {need} bytes",
+                      path)
+
+
+def _io_error(e: BaseException, path: str, doing: str) -> OSError:
+    """An OSError naming the file for any error of h5py/HDF5 or the OS."""
+    code = getattr(e, "errno", None)
+    text = str(e) or type(e).__name__
+    if isinstance(e, OSError) and e.strerror:
+        text = e.strerror
+    return OSError(code if code is not None else errno.EIO, f"{doing}: {text}", path)
+
+
+class WriterLock:
+    """An exclusive lock on ``PATH.lock`` held while a writer has PATH open (flock, so a
+    killed writer releases it). A second writer raises BlockingIOError naming the file
+    and the holder's pid before touching anything."""
+
+    def __init__(self, path):
+        import fcntl
+
+        self.path = os.fspath(path)
+        self.lock_path = self.path + ".lock"
+        for _ in range(100):
+            try:
+                fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+            except OSError as e:
+                raise OSError(e.errno, f"cannot create the lock file of the output "
+                                       f"({e.strerror})", self.lock_path) from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                try:
+                    holder = os.read(fd, 64).decode(errors="replace").strip() or "?"
+                finally:
+                    os.close(fd)
+                raise BlockingIOError(errno.EWOULDBLOCK, f"another mlsrk process (pid {holder}) "
+                                      f"is writing this file; wait for it to end or write "
+                                      f"elsewhere", self.path) from None
+            try:  # the lock file may have been removed and recreated meanwhile
+                same = os.fstat(fd).st_ino == os.stat(self.lock_path).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                os.ftruncate(fd, 0)
+                os.write(fd, f"{os.getpid()}\n".encode())
+                self._fd = fd
+                return
+            os.close(fd)
+        raise OSError(errno.EAGAIN, "could not take the writer lock", self.lock_path)
+
+    def release(self) -> None:
+        fd, self._fd = getattr(self, "_fd", None), None
+        if fd is not None:
+            try:
+                os.unlink(self.lock_path)
+            except OSError:
+                pass
+            os.close(fd)
 
 
 class FrameWriter:
     """Append frames of a particle run to a VTKHDF results file (see module docs).
 
-    path: file to create (overwritten if it exists; ``.vtkhdf`` recommended for ParaView);
+    path: file to create (``.vtkhdf`` recommended for ParaView); an existing file is
+    replaced, but only once the new one holds its first frame (or is closed): until then
+    the new file is ``PATH.tmp-PID``, and a writer that fails before removes it;
     dim: 2 or 3, the dimension of positions and of vector/tensor fields;
     attributes: dict of the scene description (str keys; strings, numbers, bools, None,
     lists, dicts, numpy scalars/arrays), stored as strict JSON in ``/mlsrk`` ``scene``;
@@ -137,14 +244,64 @@ class FrameWriter:
         self._last_time = None
         self._num_frames = 0
         self._total_points = 0
+        self._file = self._fileobj = None
 
-        self._file = h5py.File(self.path, "w")
+        _check_output_path(self.path)
+        self._lock = WriterLock(self.path)
+        self._tmp = f"{self.path}.tmp-{os.getpid()}"
         try:
+            check_disk_space(self._tmp, 64 << 10, what="results file")
+            self._open(self._tmp, "w+b", "w")
             self._create_layout(scene)
             self._file.flush()
-        except BaseException:
-            self._file.close()
+        except BaseException as e:
+            self._discard()
+            if isinstance(e, (OSError, RuntimeError)) and not isinstance(e, BlockingIOError):
+                raise _io_error(e, self.path, "cannot create the results file") from None
             raise
+
+    def _open(self, path, mode, h5mode):
+        try:
+            self._fileobj = open(path, mode, buffering=0)
+            self._file = h5py.File(self._fileobj, h5mode)
+        except BaseException:
+            if self._fileobj is not None:
+                self._fileobj.close()
+                self._fileobj = None
+            raise
+
+    def _close_files(self):
+        err = None
+        f, fo = self._file, self._fileobj
+        self._file = self._fileobj = None
+        try:
+            if f is not None and f.id.valid:
+                f.close()
+        except (OSError, RuntimeError) as e:
+            err = e
+        finally:
+            if fo is not None:
+                fo.close()
+        return err
+
+    def _discard(self):
+        """Closes and deletes the temporary file (the old file at path is untouched)."""
+        self._close_files()
+        tmp, self._tmp = getattr(self, "_tmp", None), None
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+        lock = getattr(self, "_lock", None)
+        if lock is not None:
+            lock.release()
+
+    def _commit(self):
+        """The new file replaces the old one (once, when it holds a frame or at close)."""
+        if self._tmp is not None:
+            os.replace(self._tmp, self.path)
+            self._tmp = None
 
     # ------------------------------------------------------------------ layout
     def _create_layout(self, scene):
@@ -286,6 +443,38 @@ class FrameWriter:
         prepared = {name: self._prepare_field(name, value, n) for name, value in fields.items()}
 
         # Everything is validated: append. NSteps is updated last, then the file flushed.
+        check_disk_space(self.path, self._frame_need(n, prepared),
+                         current=os.fstat(self._fileobj.fileno()).st_size,
+                         what=f"results file (frame {self._num_frames})")
+        try:
+            k = self._append_frame(t, pos, n, prepared)
+        except (OSError, RuntimeError, KeyError) as e:
+            if self._tmp is not None:  # nothing replaced yet: leave the old file alone
+                self._discard()
+            else:  # the frames before stay readable (NSteps is written last)
+                self._close_files()
+                self._lock.release()
+            raise _io_error(e, self.path, f"cannot write frame {self._num_frames} (the "
+                                          f"{self._num_frames} frames before it are kept)") from None
+        self._commit()
+        return k
+
+    def _frame_need(self, n, prepared) -> int:
+        """Bytes a frame of n particles can add: its rows, plus one new chunk for every
+        dataset (HDF5 allocates whole chunks), plus metadata."""
+        rows = 8 * (3 + 2) * n + sum(stored.nbytes for stored, _ in prepared.values())
+        chunks = 0
+        if self._file is not None and "VTKHDF" in self._file:
+            def visit(_name, obj):
+                nonlocal chunks
+                if isinstance(obj, h5py.Dataset) and obj.chunks is not None:
+                    chunks += int(np.prod(obj.chunks)) * obj.dtype.itemsize
+            self._file["VTKHDF"].visititems(visit)
+        if self._fields is None:  # the per-particle datasets are created by this frame
+            chunks += 2 * rows
+        return int(rows + chunks + (256 << 10))
+
+    def _append_frame(self, t, pos, n, prepared) -> int:
         if self._fields is None:
             self._create_particle_datasets(n, prepared)
             self._fields = {name: spec for name, (_, spec) in prepared.items()}
@@ -325,20 +514,25 @@ class FrameWriter:
     @classmethod
     def reopen(cls, path, keep_frames: int) -> "FrameWriter":
         """Opens an existing results file to append to, after cutting it back to its first
-        `keep_frames` frames (those a checkpoint covers; later ones are dropped)."""
+        `keep_frames` frames (those a checkpoint covers; later ones are dropped). The file
+        is read and checked (and locked) before anything is cut."""
         self = cls.__new__(cls)
         self.path = os.fspath(path)
-        self._file = h5py.File(self.path, "r+")
+        self._file = self._fileobj = self._tmp = None
+        res = Results(self.path)  # raises ResultsError on a damaged file
+        k = keep_frames
+        if isinstance(k, bool) or not isinstance(k, (numbers.Integral, np.integer)) \
+                or not 0 <= k <= res.num_frames:
+            raise ValueError(f"keep_frames must be in [0, {res.num_frames}] (frames in "
+                             f"{self.path!r}), got {keep_frames!r}")
+        k = int(k)
+        self._lock = WriterLock(self.path)
         try:
+            self._open(self.path, "r+b", "r+")
             f = self._file
             if "mlsrk" not in f or f["mlsrk"].attrs.get("format") != FORMAT:
-                raise ValueError(f"{self.path!r} is not an mlsrk results file")
+                raise ResultsError(f"{self.path}: not an mlsrk results file")
             root, steps = f["VTKHDF"], f["VTKHDF/Steps"]
-            have = int(steps.attrs["NSteps"])
-            k = int(keep_frames)
-            if not 0 <= k <= have:
-                raise ValueError(f"keep_frames must be in [0, {have}] (frames in "
-                                 f"{self.path!r}), got {keep_frames!r}")
             self.dim = int(f["mlsrk"].attrs["dim"])
             self._compression = None
             specs = json.loads(f["mlsrk"].attrs["fields"])
@@ -364,8 +558,11 @@ class FrameWriter:
             f.flush()
             self._num_frames, self._total_points = k, p
             self._last_time = float(steps["Values"][k - 1]) if k else None
-        except BaseException:
-            self._file.close()
+        except BaseException as e:
+            self._close_files()
+            self._lock.release()
+            if isinstance(e, (OSError, RuntimeError, KeyError)):
+                raise _io_error(e, self.path, "cannot reopen the results file to resume") from None
             raise
         return self
 
@@ -374,17 +571,50 @@ class FrameWriter:
         return self._num_frames
 
     def close(self) -> None:
-        if self._file is not None:
-            if self._file.id.valid:
-                self._file.close()
-            self._file = None
+        """Closes the file (a new file then replaces the old one, also without frames)."""
+        if self._file is None and self._tmp is None:
+            if getattr(self, "_lock", None) is not None:
+                self._lock.release()
+            return
+        err = self._close_files()
+        try:
+            if err is None:
+                self._commit()
+        finally:
+            if err is not None and self._tmp is not None:
+                self._discard()
+            self._lock.release()
+        if err is not None:
+            raise _io_error(err, self.path, "cannot close the results file")
+
+    def abort(self) -> None:
+        """Closes without replacing an older file when no frame was written."""
+        if self._tmp is not None:
+            self._discard()
+        else:
+            self.close()
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
-        self.close()
+        if exc[0] is not None and self._num_frames == 0:
+            self.abort()
+        else:
+            self.close()
         return False
+
+
+def _check_output_path(path: str) -> None:
+    """The folder of an output file exists and is writable; the path is not a folder."""
+    folder = os.path.dirname(os.path.abspath(path)) or "."
+    if os.path.isdir(path):
+        raise IsADirectoryError(errno.EISDIR, "the output path is a folder, not a file", path)
+    if not os.path.isdir(folder):
+        what = "is a file, not a folder" if os.path.exists(folder) else "does not exist"
+        raise FileNotFoundError(errno.ENOENT, f"the output folder {folder} {what}", path)
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise PermissionError(errno.EACCES, f"the output folder {folder} is not writable", path)
 
 
 class Results:
@@ -402,45 +632,113 @@ class Results:
 
     def __init__(self, path):
         self.path = os.fspath(path)
-        with h5py.File(self.path, "r") as f:
-            if "VTKHDF" not in f:
-                raise ValueError(f"path {self.path!r} is not a VTKHDF file (no /VTKHDF group)")
-            root = f["VTKHDF"]
-            meta = f["mlsrk"] if "mlsrk" in f else None
+        if os.path.isdir(self.path):
+            raise ResultsError(f"{self.path}: a folder, not a results file")
+        try:
+            f = h5py.File(self.path, "r")
+        except FileNotFoundError:
+            raise FileNotFoundError(errno.ENOENT, "no results file there", self.path) from None
+        except OSError as e:
+            raise ResultsError(f"{self.path}: not a readable HDF5 results file (truncated or "
+                               f"damaged?): {e}") from None
+        try:
+            with f:
+                self._read(f)
+        except ResultsError:
+            raise
+        except (OSError, RuntimeError, KeyError, ValueError, TypeError, IndexError) as e:
+            raise ResultsError(f"{self.path}: damaged results file ({type(e).__name__}: "
+                               f"{e})") from None
+
+    def _damaged(self, what: str):
+        return ResultsError(f"{self.path}: damaged results file: {what}")
+
+    def _read(self, f):
+        if "VTKHDF" not in f:
+            raise ResultsError(f"path {self.path!r} is not a VTKHDF file (no /VTKHDF group)")
+        root = f["VTKHDF"]
+        meta = f["mlsrk"] if "mlsrk" in f else None
+        ours = meta is not None and meta.attrs.get("format") == FORMAT
+        try:
             self.dim = int(meta.attrs["dim"]) if meta is not None else 3
             self.attributes = json.loads(meta.attrs["scene"]) if meta is not None else {}
             specs = json.loads(meta.attrs["fields"]) if meta is not None else {}
-            names = list(root["PointData"].keys()) if "PointData" in root else []
-            # HDF5 lists names alphabetically; keep the writer's order where known.
-            names = [x for x in specs if x in names] + [x for x in names if x not in specs]
-            self._specs = {name: specs.get(name) for name in names}
-            self.field_names = tuple(names)
+        except (KeyError, ValueError, TypeError) as e:
+            raise self._damaged(f"the /mlsrk attributes do not parse ({e})") from None
+        if self.dim not in (2, 3) or not isinstance(self.attributes, dict) \
+                or not isinstance(specs, dict):
+            raise self._damaged(f"/mlsrk attributes out of range (dim {self.dim})")
+        names = list(root["PointData"].keys()) if "PointData" in root else []
+        # HDF5 lists names alphabetically; keep the writer's order where known.
+        names = [x for x in specs if x in names] + [x for x in names if x not in specs]
+        self._specs = {name: specs.get(name) for name in names}
+        self.field_names = tuple(names)
 
-            counts = root["NumberOfPoints"][()] if "NumberOfPoints" in root else np.zeros(0)
-            if "Steps" in root:
-                s = root["Steps"]
-                # After a crash, trust only the frames every bookkeeping array has.
-                num = min(int(s.attrs["NSteps"]), s["Values"].shape[0],
-                          s["PartOffsets"].shape[0], s["PointOffsets"].shape[0])
-                self.times = np.asarray(s["Values"][:num], dtype=np.float64)
-                part = s["PartOffsets"][:num].astype(np.int64)
-                nparts = (s["NumberOfParts"][:num].astype(np.int64) if "NumberOfParts" in s
-                          else np.ones(num, dtype=np.int64))
-                self._point_offsets = s["PointOffsets"][:num].astype(np.int64)
-                self._data_offsets = {}
-                for name in names:
-                    g = s.get("PointDataOffsets")
-                    if g is not None and name in g:
-                        self._data_offsets[name] = g[name][:num].astype(np.int64)
-            else:
-                num = 1
-                self.times = np.zeros(1)
-                part, nparts = np.zeros(1, np.int64), np.array([len(counts)], np.int64)
-                self._point_offsets = np.zeros(1, np.int64)
-                self._data_offsets = {}
-            self.num_particles = np.array(
-                [int(np.sum(counts[p:p + m])) for p, m in zip(part, nparts)], dtype=np.int64)
-            self.num_frames = num
+        counts = root["NumberOfPoints"][()] if "NumberOfPoints" in root else np.zeros(0, np.int64)
+        if "Steps" in root:
+            s = root["Steps"]
+            # After a crash, trust only the frames every bookkeeping array has.
+            nsteps = int(s.attrs["NSteps"])
+            if nsteps < 0:
+                raise self._damaged(f"NSteps = {nsteps}")
+            num = min(nsteps, s["Values"].shape[0], s["PartOffsets"].shape[0],
+                      s["PointOffsets"].shape[0])
+            self.times = np.asarray(s["Values"][:num], dtype=np.float64)
+            part = s["PartOffsets"][:num].astype(np.int64)
+            nparts = (s["NumberOfParts"][:num].astype(np.int64) if "NumberOfParts" in s
+                      else np.ones(num, dtype=np.int64))
+            self._point_offsets = s["PointOffsets"][:num].astype(np.int64)
+            self._data_offsets = {}
+            for name in names:
+                g = s.get("PointDataOffsets")
+                if g is not None and name in g:
+                    self._data_offsets[name] = g[name][:num].astype(np.int64)
+        else:
+            num = 1
+            self.times = np.zeros(1)
+            part, nparts = np.zeros(1, np.int64), np.array([len(counts)], np.int64)
+            self._point_offsets = np.zeros(1, np.int64)
+            self._data_offsets = {}
+        if np.any(part < 0) or np.any(nparts < 0) or np.any(part + nparts > len(counts)) \
+                or np.any(counts < 0):
+            raise self._damaged("frame parts out of range of NumberOfPoints")
+        self.num_particles = np.array(
+            [int(np.sum(counts[p:p + m])) for p, m in zip(part, nparts)], dtype=np.int64)
+        self.num_frames = num
+        rows = root["Points"].shape[0] if "Points" in root else 0
+        if np.any(self._point_offsets < 0) or np.any(self._point_offsets + self.num_particles > rows):
+            raise self._damaged(f"frames reach past the {rows} stored points")
+        if not np.all(np.isfinite(self.times)) or np.any(np.diff(self.times) <= 0):
+            raise self._damaged("frame times are not finite and increasing")
+        for name, off in self._data_offsets.items():
+            have = root["PointData"][name].shape[0]
+            if np.any(off < 0) or np.any(off + self.num_particles > have):
+                raise self._damaged(f"field {name!r} offsets reach past its {have} rows")
+        if ours and num:
+            # The writer's bookkeeping is fully determined: one part per frame, offsets the
+            # running sums, at least one particle per frame.
+            n = self.num_particles
+            expect = np.concatenate([[0], np.cumsum(n)[:-1]])
+            bad = []
+            if np.any(n < 1):
+                bad.append(f"frame {int(np.flatnonzero(n < 1)[0])} has {int(n[n < 1][0])} particles")
+            if not np.array_equal(part, np.arange(num)) or np.any(nparts != 1):
+                bad.append("PartOffsets/NumberOfParts are not one part per frame")
+            if not np.array_equal(self._point_offsets, expect):
+                bad.append("PointOffsets do not add up the frames' particle counts")
+            for name, off in self._data_offsets.items():
+                if not np.array_equal(off, expect):
+                    bad.append(f"PointDataOffsets/{name} do not match the frames")
+                    break
+            cells = root["Vertices/NumberOfCells"][:num]
+            if len(cells) < num or not np.array_equal(cells, n):
+                bad.append("Vertices/NumberOfCells do not match NumberOfPoints")
+            for name, spec in self._specs.items():
+                if spec is not None and not (isinstance(spec, dict) and "shape" in spec
+                                             and "dtype" in spec and "padded" in spec):
+                    bad.append(f"field {name!r} has no valid description")
+            if bad:
+                raise self._damaged("; ".join(bad))
 
     def frame(self, k) -> dict:
         """Frame k as a dict: ``positions`` (n, dim) float64 and one array per field with
@@ -452,13 +750,17 @@ class Results:
         k = int(k) % self.num_frames
         n, p0 = int(self.num_particles[k]), int(self._point_offsets[k])
         out = {}
-        with h5py.File(self.path, "r") as f:
-            root = f["VTKHDF"]
-            out["positions"] = np.ascontiguousarray(root["Points"][p0:p0 + n, :self.dim])
-            for name in self.field_names:
-                off = int(self._data_offsets[name][k]) if name in self._data_offsets else p0
-                raw = root["PointData"][name][off:off + n]
-                out[name] = self._restore(name, raw, n)
+        try:
+            with h5py.File(self.path, "r") as f:
+                root = f["VTKHDF"]
+                out["positions"] = np.ascontiguousarray(root["Points"][p0:p0 + n, :self.dim])
+                for name in self.field_names:
+                    off = int(self._data_offsets[name][k]) if name in self._data_offsets else p0
+                    raw = root["PointData"][name][off:off + n]
+                    out[name] = self._restore(name, raw, n)
+        except (OSError, RuntimeError, KeyError, ValueError, TypeError) as e:
+            raise ResultsError(f"{self.path}: cannot read frame {k} (damaged or truncated "
+                               f"file?): {type(e).__name__}: {e}") from None
         return out
 
     def _restore(self, name, raw, n):
