@@ -83,11 +83,13 @@ def test_resume_after_crash_drops_frames_past_the_checkpoint(tmp_path, capsys):
     scene = write_tiny(tmp_path, TINY.replace("checkpoint_every = 1", "checkpoint_every = 2"))
     common = ["--threads", THREADS, "--quiet", "--movie", "none"]
     assert run(["run", scene, "--out", tmp_path / "a", "--until", "0.2"] + common, capsys)[0] == 0
-    # Simulate the crash: a run to 0.15 checkpoints at frames 2 (t = 0.05) and at its end;
-    # put back the frame-2 checkpoint so that the results file has 2 frames too many.
+    # Simulate the crash: the run checkpoints at frame 2 (t = 0.05), goes on to 0.15 and
+    # checkpoints again; put back the frame-2 checkpoint so that the results file has 2
+    # frames too many (the same run throughout: a checkpoint of another run is refused).
     assert run(["run", scene, "--out", tmp_path / "b", "--until", "0.05"] + common, capsys)[0] == 0
     early = (tmp_path / "b/tiny.checkpoint.h5").read_bytes()
-    assert run(["run", scene, "--out", tmp_path / "b", "--until", "0.15"] + common, capsys)[0] == 0
+    assert run(["run", scene, "--out", tmp_path / "b", "--until", "0.15", "--resume"] + common,
+               capsys)[0] == 0
     (tmp_path / "b/tiny.checkpoint.h5").write_bytes(early)
     assert mlsrk.read_results(tmp_path / "b/tiny.h5").num_frames == 4
     assert run(["run", scene, "--out", tmp_path / "b", "--until", "0.2", "--resume"] + common,

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
+import warnings
 
 EPILOG = """examples:
   mlsrk run                              the default scene -> mlsrk_out/default.{h5,gif,png}
@@ -29,16 +31,28 @@ def _error(msg: str, code: int = 2) -> int:
     return code
 
 
-def _positive(kind):
+def _number(kind, lo=None, hi=None, lo_open=True):
+    """An argparse type: a finite number (or whole number) in the given range."""
+    what = "number" if kind is float else "whole number"
+
     def parse(s):
         try:
             v = kind(s)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a {'number' if kind is float else 'whole number'}, got {s!r}")
-        if not v > 0:
-            raise argparse.ArgumentTypeError(f"expected a value > 0, got {s!r}")
+            raise argparse.ArgumentTypeError(f"expected a {what}, got {s!r}") from None
+        if kind is float and not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"expected a finite {what}, got {s!r}")
+        if lo is not None and (v <= lo if lo_open else v < lo):
+            raise argparse.ArgumentTypeError(f"expected a {what} {'>' if lo_open else '>='} {lo}, "
+                                             f"got {s!r}")
+        if hi is not None and v > hi:
+            raise argparse.ArgumentTypeError(f"expected a {what} <= {hi}, got {s!r}")
         return v
     return parse
+
+
+def _positive(kind):
+    return _number(kind, lo=0)
 
 
 def _load_scene_arg(arg: str):
@@ -59,19 +73,29 @@ def _cmd_run(args) -> int:
 
     try:
         scene = _load_scene_arg(args.scene)
-    except (SceneError, ValueError) as e:
+    except (SceneError, ValueError, OSError) as e:
         return _error(str(e))
+
+    def last_checkpoint():
+        from .runner import output_paths
+        try:
+            ck = output_paths(args.out, scene.name)[1]
+        except (TypeError, ValueError):
+            return ""
+        return f"; the last checkpoint is {ck} (`--resume` continues)" if os.path.isfile(ck) else ""
+
     try:
         files = run_scene(scene, resolution=args.resolution, until=args.until, fps=args.fps,
                           out_dir=args.out, threads=args.threads, progress=not args.quiet,
                           checkpoint_every=args.checkpoint_every, resume=args.resume)
     except DivergenceError as e:
-        from .runner import output_paths
-        ck = output_paths(args.out, scene.name)[1]
-        hint = f"; the last checkpoint is {ck}" if os.path.isfile(ck) else ""
-        return _error(f"{e}{hint}", 1)
-    except (SceneError, ValueError, FileNotFoundError) as e:
+        return _error(f"{e}{last_checkpoint()}", 1)
+    except KeyboardInterrupt:
+        return _error(f"interrupted{last_checkpoint()}", 130)
+    except (SceneError, ValueError) as e:
         return _error(str(e))
+    except OSError as e:  # disk full, unwritable folder, another writer, damaged files
+        return _error(f"{e}{last_checkpoint()}", 1)
     print(files.summary)
     print(f"mlsrk: results    {os.path.abspath(files.results)}  (VTKHDF: open in ParaView; "
           f"`mlsrk info` describes it)")
@@ -83,8 +107,11 @@ def _cmd_run(args) -> int:
         movie = "gif"
     if movie != "none":
         stem = os.path.join(args.out, scene.name)
-        out = render(files.results, color=color, **{movie: f"{stem}.{movie}"})
-        png = render_png(files.results, f"{stem}.png", color=color)
+        try:
+            out = render(files.results, color=color, **{movie: f"{stem}.{movie}"})
+            png = render_png(files.results, f"{stem}.png", color=color)
+        except (ValueError, RuntimeError, OSError) as e:
+            return _error(f"the run is saved, but its preview failed: {e}", 1)
         print(f"mlsrk: movie      {os.path.abspath(out[movie])}")
         print(f"mlsrk: picture    {os.path.abspath(png)}  (last frame)")
     return 0
@@ -165,10 +192,18 @@ def _cmd_info(args) -> int:
     if not os.path.isfile(p):
         return _error(f"no file at {p}")
     try:
+        return _info(p, args, h5py, CKPT, read_checkpoint_meta, read_results)
+    except (ValueError, KeyError, OSError) as e:
+        text = str(e)
+        return _error(text if p in text else f"{p}: {text}")
+
+
+def _info(p, args, h5py, CKPT, read_checkpoint_meta, read_results) -> int:
+    try:
         with h5py.File(p, "r") as f:
             is_ckpt = f.attrs.get("format") == CKPT
     except OSError as e:
-        return _error(f"{p} is not an HDF5 file ({e})")
+        return _error(f"{p} is not an HDF5 file (truncated or damaged?): {e}")
     size = os.path.getsize(p) / 1e6
     if is_ckpt:
         a = read_checkpoint_meta(p)
@@ -180,10 +215,7 @@ def _cmd_info(args) -> int:
         print(f"run         resolution {m.get('resolution')}, fps {m.get('fps')}, "
               f"{m.get('frames_written')} frames in {m.get('results')} (next to it)")
         return 0
-    try:
-        res = read_results(p)
-    except (ValueError, KeyError, OSError) as e:
-        return _error(f"{p}: not a results file: {e}")
+    res = read_results(p)
     at = res.attributes
     sc = at.get("scene") or {}
     print(f"results     {os.path.abspath(p)}  ({size:.2f} MB, VTKHDF temporal PolyData)")
@@ -218,7 +250,11 @@ def _cmd_info(args) -> int:
         print(f"fields      {fields}")
     ck = os.path.splitext(p)[0] + ".checkpoint.h5"
     if os.path.isfile(ck):
-        a = read_checkpoint_meta(ck)
+        try:
+            a = read_checkpoint_meta(ck)
+        except (ValueError, OSError) as e:
+            print(f"checkpoint  {ck}: unreadable ({e})")
+            return 0
         print(f"checkpoint  {ck} at t = {a['time']:.6g} s (`mlsrk run {sc.get('name', 'SCENE')} "
               f"--resume` continues)")
     if args.json:
@@ -243,7 +279,7 @@ def _cmd_export(args) -> int:
 
 # ----------------------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
-    from .render import COLORS
+    from .render import COLORS, MAX_WIDTH, MIN_WIDTH
 
     parser = argparse.ArgumentParser(
         prog="mlsrk", formatter_class=argparse.RawDescriptionHelpFormatter, epilog=EPILOG,
@@ -267,8 +303,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="frames per simulated second (default: the scene's, 30)")
     run.add_argument("--out", default="mlsrk_out", help="output folder (default mlsrk_out)")
     run.add_argument("--threads", type=_positive(int), default=None,
-                     help="OpenMP threads (default: all cores)")
-    run.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
+                     help="OpenMP threads (default: all cores; more than the cores are capped)")
+    run.add_argument("--checkpoint-every", type=_number(int, 0, lo_open=False), default=None,
+                     metavar="N",
                      help="frames between checkpoints (0: only at the end; default: the "
                           "scene's, 10)")
     run.add_argument("--resume", nargs="?", const=True, default=False, metavar="CHECKPOINT",
@@ -298,15 +335,18 @@ def build_parser() -> argparse.ArgumentParser:
                     help="write an MP4 with ffmpeg (default path: RESULTS with .mp4)")
     rd.add_argument("--png-dir", default=None, metavar="DIR", help="write frame_NNNNN.png files")
     rd.add_argument("--png", default=None, metavar="PATH", help="write one frame (--frame) as PNG")
-    rd.add_argument("--frame", type=int, default=-1, help="frame for --png (default: last)")
+    rd.add_argument("--frame", type=_number(int), default=-1,
+                    help="frame for --png, from 0 (default: -1, the last)")
     rd.add_argument("--color", choices=COLORS, default="material",
                     help="colour by material (default), speed, pressure or concentration")
-    rd.add_argument("--width", type=_positive(int), default=720, help="image width in px")
-    rd.add_argument("--fps", type=_positive(float), default=None,
+    rd.add_argument("--width", type=_number(int, MIN_WIDTH, MAX_WIDTH, lo_open=False), default=720,
+                    help=f"image width in px ({MIN_WIDTH} to {MAX_WIDTH})")
+    rd.add_argument("--fps", type=_number(float, 0, 1000), default=None,
                     help="movie frame rate (default: the run's, at most 30)")
     rd.add_argument("--every", type=_positive(int), default=1, help="use every N-th frame")
-    rd.add_argument("--azimuth", type=float, default=-60.0, help="3D camera azimuth (degrees)")
-    rd.add_argument("--elevation", type=float, default=25.0, help="3D camera elevation (degrees)")
+    rd.add_argument("--azimuth", type=_number(float), default=-60.0, help="3D camera azimuth (degrees)")
+    rd.add_argument("--elevation", type=_number(float, -90, 90, lo_open=False), default=25.0,
+                    help="3D camera elevation (degrees, -90 to 90)")
     rd.add_argument("--quiet", action="store_true", help="no progress bar")
     rd.set_defaults(func=_cmd_render)
 
@@ -328,13 +368,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"mlsrk: warning: {message}", file=sys.stderr if file is None else file)
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 0
-    return args.func(args)
+    shown = warnings.showwarning
+    warnings.showwarning = _show_warning
+    try:
+        return args.func(args)
+    except KeyboardInterrupt:
+        return _error("interrupted", 130)
+    except BrokenPipeError:  # `mlsrk scenes | head`
+        return 0
+    finally:
+        warnings.showwarning = shown
 
 
 if __name__ == "__main__":

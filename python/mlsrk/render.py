@@ -17,9 +17,35 @@ import subprocess
 
 import numpy as np
 
+from . import _validate
+
 __all__ = ["COLORS", "Renderer", "render", "render_png", "find_ffmpeg"]
 
+
+def _replace_atomically(path, write):
+    """write(tmp) then rename onto path: a failed render never destroys an older file."""
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(path):
+        raise IsADirectoryError(21, "the output path is a folder", path)
+    if not os.path.isdir(folder):
+        raise FileNotFoundError(2, f"the folder {folder} does not exist", path)
+    root, ext = os.path.splitext(path)
+    tmp = f"{root}.tmp-{os.getpid()}{ext}"
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    return path
+
 COLORS = ("material", "speed", "pressure", "concentration")
+#: Image widths accepted (px): a 100 000 px wide figure takes minutes and gigabytes.
+MIN_WIDTH, MAX_WIDTH = 64, 7680
 _FLUID_COLORS = ["#2b7bd6", "#58b8e8", "#1f4e9a"]
 _SOLID_COLORS = ["#e8833a", "#5aa64a", "#c2455e", "#8c6bb1", "#d4b43a", "#6b8e9e"]
 
@@ -59,6 +85,9 @@ class Renderer:
 
         if color not in COLORS:
             raise ValueError(f"color must be one of {', '.join(COLORS)}, got {color!r}")
+        width = _validate.integer("width", width, MIN_WIDTH, MAX_WIDTH)
+        azimuth = _validate.number("azimuth", azimuth, "(degrees)")
+        elevation = _validate.in_range("elevation", elevation, -90.0, 90.0)
         if res.num_frames == 0:
             raise ValueError(f"{res.path}: the results file holds no frame")
         if color == "concentration" and "concentration" not in res.field_names:
@@ -298,8 +327,11 @@ def render(results_path, *, gif=None, mp4=None, png_dir=None, color="material", 
         if ffmpeg is None:
             raise RuntimeError("MP4 needs ffmpeg: install it (or `pip install imageio-ffmpeg`), "
                                "or write a GIF instead")
+    every = _validate.integer("every", every, lo=1)
+    if fps is not None:
+        fps = _validate.in_range("fps", fps, 0.0, 1000.0, lo_open=True)
     res = read_results(results_path)
-    picks = list(range(0, res.num_frames, max(1, int(every))))
+    picks = list(range(0, res.num_frames, every))
     rate = fps or min(30.0, float(res.attributes.get("fps") or 30.0))
     r = Renderer(res, color=color, width=width, azimuth=azimuth, elevation=elevation,
                  frames=picks)
@@ -343,8 +375,9 @@ def render(results_path, *, gif=None, mp4=None, png_dir=None, color="material", 
         from PIL import Image
         frames = [Image.fromarray(a).quantize(colors=255, method=Image.Quantize.MEDIANCUT)
                   for a in images]
-        frames[0].save(gif, save_all=True, append_images=frames[1:], loop=0,
-                       duration=int(round(1000.0 / rate)), optimize=False)
+        _replace_atomically(gif, lambda tmp: frames[0].save(
+            tmp, format="GIF", save_all=True, append_images=frames[1:], loop=0,
+            duration=int(round(1000.0 / rate)), optimize=False))
         out["gif"] = os.fspath(gif)
     return out
 
@@ -357,9 +390,14 @@ def render_png(results_path, png_path, *, frame: int = -1, color="material", wid
     from .output import read_results
 
     res = read_results(results_path)
+    k = _validate.integer("frame", frame)
+    if not -res.num_frames <= k < res.num_frames:
+        raise ValueError(f"frame must be in [{-res.num_frames}, {res.num_frames - 1}] ({res.path} "
+                         f"holds {res.num_frames} frames; -1 is the last), got {frame!r}")
     r = Renderer(res, color=color, width=width, azimuth=azimuth, elevation=elevation)
     try:
-        Image.fromarray(r.draw(frame % res.num_frames)).save(png_path, optimize=True)
+        img = Image.fromarray(r.draw(k % res.num_frames))
     finally:
         r.close()
+    _replace_atomically(png_path, lambda tmp: img.save(tmp, format="PNG", optimize=True))
     return os.fspath(png_path)

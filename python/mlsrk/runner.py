@@ -7,16 +7,18 @@ count."""
 
 from __future__ import annotations
 
+import errno
 import math
 import os
 import time as _time
+import uuid
 from dataclasses import dataclass
 
-from .checkpoint import load_checkpoint, read_checkpoint_meta, save_checkpoint
+from .checkpoint import CheckpointError, load_checkpoint, read_checkpoint_meta, save_checkpoint
 from .output import FrameWriter
 from .simulation import RunSummary
 
-__all__ = ["RunFiles", "run_scene", "frame_times", "output_paths"]
+__all__ = ["RunFiles", "run_scene", "frame_times", "output_paths", "check_name", "check_out_dir"]
 
 
 @dataclass
@@ -25,6 +27,42 @@ class RunFiles:
     checkpoint: str
     summary: RunSummary
     resumed_from: float | None = None
+
+
+def check_name(name, what: str = "scene name") -> str:
+    """A scene name becomes file names in the output folder: it must be a plain name, not
+    a path (no '/', no '..', not absolute), so that nothing is written outside --out."""
+    bad = (not isinstance(name, str) or not name.strip() or name in (".", "..")
+           or any(c in name for c in ("/", "\\", "\0", os.sep)) or (os.altsep and os.altsep in name)
+           or name.startswith((".", "-")) or len(name) > 200 or os.path.isabs(name))
+    if bad:
+        raise ValueError(f"{what} must be a plain file name (letters, digits, '_', '-', '.'; no "
+                         f"folder separators, not starting with '.' or '-'), got {name!r}: "
+                         f"output files are OUT/NAME.h5 and stay inside the output folder")
+    return name
+
+
+def check_out_dir(out_dir) -> str:
+    """The output folder: an existing folder, or one that can be created (not a file)."""
+    if not isinstance(out_dir, (str, os.PathLike)) or not os.fspath(out_dir):
+        raise ValueError(f"out_dir must be a folder path, got {out_dir!r}")
+    out_dir = os.fspath(out_dir)
+    if os.path.exists(out_dir):
+        if not os.path.isdir(out_dir):
+            raise NotADirectoryError(errno.ENOTDIR, "the output folder is a file", out_dir)
+        if not os.access(out_dir, os.W_OK | os.X_OK):
+            raise PermissionError(errno.EACCES, "the output folder is not writable", out_dir)
+        return out_dir
+    parent = os.path.dirname(os.path.abspath(out_dir))
+    while not os.path.exists(parent):
+        parent = os.path.dirname(parent)
+    if not os.path.isdir(parent):
+        raise NotADirectoryError(errno.ENOTDIR, f"cannot create the output folder: {parent} "
+                                                f"is a file", out_dir)
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise PermissionError(errno.EACCES, f"cannot create the output folder: {parent} is not "
+                                            f"writable", out_dir)
+    return out_dir
 
 
 def output_paths(out_dir: str, name: str) -> tuple:
@@ -49,56 +87,115 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
     OUT/NAME.h5 and OUT/NAME.checkpoint.h5 (every `checkpoint_every` frames and at the
     end). resume=True (or a checkpoint path) continues from the checkpoint: resolution and
     fps are taken from it, the results file is cut back to the checkpoint's frames and
-    extended."""
-    os.makedirs(out_dir, exist_ok=True)
-    results, ckpt = output_paths(out_dir, scene.name)
+    extended.
+
+    Every argument, the scene, the checkpoint and the time, frame and disk budgets are
+    checked before any file is touched (the output folder is created only then); another
+    run writing the same results holds its lock and makes this one refuse."""
+    from . import _validate
+    from .simulation import MAX_FRAMES
+
+    resolution = _validate.positive("resolution", resolution)
+    if until is not None:
+        until = _validate.positive("until", until)
+    if fps is not None:
+        fps = _validate.positive("fps", fps)
+    name = check_name(scene.name)
+    out_dir = check_out_dir(out_dir)
+    results, ckpt = output_paths(out_dir, name)
     fields = scene.output.get("fields")
     every = scene.output.get("checkpoint_every", 10) if checkpoint_every is None else checkpoint_every
+    every = _validate.integer("checkpoint_every", every, lo=0)
     meta0 = None
     if resume:
-        if isinstance(resume, str):
-            ckpt = resume
+        if isinstance(resume, (str, os.PathLike)):
+            ckpt = os.fspath(resume)
+        elif resume is not True:
+            raise ValueError(f"resume must be True or a checkpoint path, got {resume!r}")
         if not os.path.isfile(ckpt):
-            raise FileNotFoundError(f"no checkpoint to resume from at {ckpt}")
+            raise FileNotFoundError(errno.ENOENT, "no checkpoint to resume from", ckpt)
         meta0 = read_checkpoint_meta(ckpt)["meta"]
+        missing = [k for k in ("scene", "resolution", "fps", "frame_index", "frames_written",
+                               "results") if k not in meta0]
+        if missing:
+            raise CheckpointError(f"{ckpt}: not a checkpoint of `mlsrk run` (its meta lacks "
+                                  f"{', '.join(missing)})")
         if meta0.get("scene") != scene.name:
             raise ValueError(f"checkpoint {ckpt} is of scene {meta0.get('scene')!r}, not "
                              f"{scene.name!r}")
-        resolution = meta0["resolution"]
-        if fps is not None and abs(fps - meta0["fps"]) > 1e-12 * fps:
-            raise ValueError(f"--fps {fps} differs from the checkpoint's {meta0['fps']}: frame "
+        try:
+            resolution = _validate.positive("resolution", meta0["resolution"])
+            fps0 = _validate.positive("fps", meta0["fps"])
+            _validate.integer("frame_index", meta0["frame_index"], lo=0)
+            _validate.integer("frames_written", meta0["frames_written"], lo=1)
+            check_name(os.path.splitext(str(meta0["results"]))[0], "results name")
+        except ValueError as e:
+            raise CheckpointError(f"{ckpt}: damaged checkpoint meta: {e}") from None
+        if fps is not None and abs(fps - fps0) > 1e-12 * fps:
+            raise ValueError(f"--fps {fps} differs from the checkpoint's {fps0}: frame "
                              f"times must stay on one grid to resume")
-        fps = meta0["fps"]
+        fps = fps0
         # The results file lives next to the checkpoint (the folder may have moved).
         results = os.path.join(os.path.dirname(os.path.abspath(ckpt)), meta0["results"])
+        if not os.path.isfile(results):
+            raise FileNotFoundError(errno.ENOENT, f"the results file of checkpoint {ckpt} is "
+                                                  f"missing", results)
     fps = float(scene.output.get("fps", 30.0) if fps is None else fps)
     until = float(scene.end_time if until is None else until)
 
     sim = scene.build(resolution=resolution, threads=threads)
-    attributes = {**sim.describe(), "scene": scene.describe(), "fps": fps,
-                  "resolution": resolution}
+    if fields is not None:
+        sim._check_fields(fields)
+    run_id = uuid.uuid4().hex
     if meta0 is not None:
         load_checkpoint(sim, ckpt)
-        k_done, frames_written = meta0["frame_index"], meta0["frames_written"]
+        from .output import read_results
+        res = read_results(results)
+        have = res.attributes.get("run_id")
+        if have is not None and meta0.get("run_id") is not None and have != meta0["run_id"]:
+            raise CheckpointError(f"{ckpt}: belongs to another run than {results} (that file was "
+                                  f"written again since); run without --resume")
+        if meta0["frames_written"] > res.num_frames:
+            raise CheckpointError(f"{ckpt}: covers {meta0['frames_written']} frames but "
+                                  f"{results} holds {res.num_frames}; run without --resume")
+        run_id = meta0.get("run_id", run_id)
+    sim.check_scene()
+    if until <= sim.time * (1 + 1e-12):
+        raise ValueError(f"end time {until} s is not after the current time {sim.time} s")
+    sim._check_until(until, "end time")
+    k_done = meta0["frame_index"] if meta0 is not None else 0
+    todo = frame_times(k_done, until, fps)
+    if len(todo) > MAX_FRAMES:
+        raise ValueError(f"fps={fps!r} up to until={until!r} s makes {len(todo)} frames, more "
+                         f"than {MAX_FRAMES}; lower the fps")
+    from .output import check_disk_space
+    os.makedirs(out_dir, exist_ok=True)
+    frame = sim._frame_bytes(fields)
+    check_disk_space(results, frame * (len(todo) + 1) + 2 * frame * 2, what="run's results "
+                     f"({len(todo)} frames) and checkpoint")
+
+    attributes = {**sim.describe(), "scene": scene.describe(), "fps": fps,
+                  "resolution": resolution, "run_id": run_id}
+    if meta0 is not None:
+        frames_written = meta0["frames_written"]
         writer = FrameWriter.reopen(results, keep_frames=frames_written)
         log(f"mlsrk: resuming '{scene.name}' from {ckpt} at t = {sim.time:.6g} s, step "
             f"{sim.steps}, frame {frames_written}")
     else:
-        k_done = 0
         writer = FrameWriter(results, sim.dim, attributes=attributes)
-        sim._write_frame(writer, fields)
-    if until <= sim.time * (1 + 1e-12):
-        writer.close()
-        raise ValueError(f"end time {until} s is not after the current time {sim.time} s")
+        try:
+            sim._write_frame(writer, fields)
+        except BaseException:
+            writer.abort()
+            raise
     log(f"mlsrk: scene '{scene.name}', {sim.num_particles} particles, {sim.dim}D, "
         f"{sim.threads} threads, spacing {sim.spacing:.4g} m, until t = {until:g} s")
 
     def meta(k):
         return {"scene": scene.name, "scene_file": scene.file, "resolution": resolution,
                 "fps": fps, "frame_index": k, "frames_written": writer.num_frames,
-                "results": os.path.basename(results)}
+                "results": os.path.basename(results), "run_id": run_id}
 
-    todo = frame_times(k_done, until, fps)
     bar = None
     if progress:
         from tqdm import tqdm
@@ -119,10 +216,17 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
             if bar is not None:
                 bar.set_postfix_str(f"t={sim.time:.3f}s, {sim.steps - steps0} steps")
                 bar.update(1)
-    finally:
+    except BaseException:
         if bar is not None:
             bar.close()
-        writer.close()
+        try:
+            writer.close()
+        except OSError:
+            pass  # the error that stopped the run is the one to report
+        raise
+    if bar is not None:
+        bar.close()
+    writer.close()
     summary = RunSummary(sim.steps - steps0, len(todo), _time.perf_counter() - wall0,
                          sim.time - t0, sim.timings, results)
     return RunFiles(results, ckpt, summary, None if meta0 is None else t0)

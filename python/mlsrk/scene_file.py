@@ -77,6 +77,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -100,6 +101,11 @@ class SceneError(ValueError):
 
 
 _REQUIRED = object()
+
+
+def _strip(message: str, key: str) -> str:
+    """A message that starts with the key it is reported under, without that prefix."""
+    return message[len(key) + 2:] if key and message.startswith(key + ": ") else message
 _REGISTERED: dict = {}
 
 
@@ -283,8 +289,9 @@ class Scene:
         """The Simulation of this scene at `resolution` (spacing / resolution)."""
         from .simulation import Simulation
 
-        if not (isinstance(resolution, (int, float)) and resolution > 0 and math.isfinite(resolution)):
-            raise ValueError(f"resolution must be a finite number > 0, got {resolution!r}")
+        from . import _validate
+
+        resolution = _validate.positive("resolution", resolution)
         kw = dict(self.solver)
         if self.domain is not None:
             d = self.domain
@@ -292,20 +299,34 @@ class Scene:
                       walls=d["walls"], wall_friction=d["wall_friction"])
         else:
             kw.update(walls=None)
-        sim = Simulation(dim=self.dim, spacing=self.spacing / resolution, threads=threads, **kw)
+        try:
+            sim = Simulation(dim=self.dim, spacing=self.spacing / resolution, threads=threads, **kw)
+        except ValueError as e:
+            raise SceneError(self.file, "", str(e)) from None
         for b in self.bodies:
             try:
                 group = sim.add(b["shape"], self.materials[b["material"]], velocity=b["velocity"],
                                 jitter=b["jitter"], seed=b["seed"], kinematic=b["kinematic"],
-                                concentration=b["concentration"])
+                                concentration=b["concentration"], name=b["key"])
             except ValueError as e:
-                raise SceneError(self.file, b["key"], str(e)) from None
+                raise SceneError(self.file, b["key"], _strip(str(e), b["key"])) from None
             if b["hydrostatic"]:
                 sim.set_hydrostatic(group)
         for c in self.colliders:
-            for shape in c["shapes"]:
-                sim.add_collider(shape, contact=c["contact"], friction=c["friction"],
-                                 velocity=c["velocity"], inside=c["inside"])
+            for j, shape in enumerate(c["shapes"]):
+                label = c["key"] if len(c["shapes"]) == 1 else f"{c['key']}.centers[{j}]"
+                try:
+                    sim.add_collider(shape, contact=c["contact"], friction=c["friction"],
+                                     velocity=c["velocity"], inside=c["inside"], name=label)
+                except ValueError as e:
+                    raise SceneError(self.file, c["key"], str(e)) from None
+        try:
+            sim.check_scene()  # bodies inside colliders, colliders too fast, phase field cost
+        except ValueError as e:
+            msg = str(e)
+            m = re.match(r"(bodies\[\d+\]|colliders\[\d+\])", msg)
+            key = m.group(1) if m else ("phase_field" if "phase field" in msg else "")
+            raise SceneError(self.file, key, _strip(msg, key)) from None
         return sim
 
     def describe(self) -> dict:
@@ -335,6 +356,11 @@ def parse_scene(text: str, file: str = "<scene>") -> Scene:
     top = _Table(data, "", file)
     stem = os.path.splitext(os.path.basename(file))[0]
     name = top.string("name", stem)
+    from .runner import check_name
+    try:
+        check_name(name)
+    except ValueError as e:
+        raise top.error("name", str(e)) from None
     description = top.string("description", "")
     dim = top.number("dim", integer=True)
     if dim not in (2, 3):

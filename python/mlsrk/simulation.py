@@ -697,7 +697,12 @@ class Simulation:
         self._solver.reset_timings()
         try:
             if writer is not None:
-                self._write_frame(writer, fields)
+                try:
+                    self._write_frame(writer, fields)
+                except BaseException:
+                    writer.abort()
+                    writer = None
+                    raise
             if progress:
                 from tqdm import tqdm
                 bar = tqdm(total=len(times), unit="frame", desc="mlsrk", leave=True)
@@ -708,11 +713,19 @@ class Simulation:
                 if bar is not None:
                     bar.set_postfix(t=f"{self.time:.3f}s", steps=self.steps - steps0)
                     bar.update(1)
-        finally:
+        except BaseException:
             if bar is not None:
                 bar.close()
             if writer is not None:
-                writer.close()
+                try:
+                    writer.close()
+                except OSError:
+                    pass  # the error that stopped the run is the one to report
+            raise
+        if bar is not None:
+            bar.close()
+        if writer is not None:
+            writer.close()
         return RunSummary(self.steps - steps0, len(times), _time.perf_counter() - wall0,
                           self.time - t0, self.timings, output)
 
