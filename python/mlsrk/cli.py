@@ -94,8 +94,10 @@ def _cmd_run(args) -> int:
         return _error(f"interrupted{last_checkpoint()}", 130)
     except (SceneError, ValueError) as e:
         return _error(str(e))
-    except OSError as e:  # disk full, unwritable folder, another writer, damaged files
-        return _error(f"{e}{last_checkpoint()}", 1)
+    except OSError as e:  # disk full (1); missing or unwritable files, another writer (2)
+        import errno
+        full = e.errno in (errno.ENOSPC, errno.EFBIG, errno.EIO, errno.EDQUOT)
+        return _error(f"{e}{last_checkpoint() if full else ''}", 1 if full else 2)
     print(files.summary)
     print(f"mlsrk: results    {os.path.abspath(files.results)}  (VTKHDF: open in ParaView; "
           f"`mlsrk info` describes it)")

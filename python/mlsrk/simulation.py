@@ -427,14 +427,14 @@ class Simulation:
         if u == t0:
             return u
         dt = float(self._solver.stable_dt())
-        if not (dt > 0.0) or not (t0 + dt > t0) or not (u - dt < u):
-            raise ValueError(f"the time step {dt:.3g} s is too small to advance time {t0:g} s "
-                             f"(below round-off): {self._fastest_material()}")
-        steps = (u - t0) / dt
+        steps = (u - t0) / dt if dt > 0.0 else math.inf
         if steps > MAX_STEPS:
             raise ValueError(
                 f"{name}={until!r} s is {steps:.3g} time steps of {dt:.3g} s away, more than "
                 f"MAX_STEPS={MAX_STEPS:.0e} (it would not finish): {self._fastest_material()}")
+        if not (t0 + dt > t0):
+            raise ValueError(f"the time step {dt:.3g} s is below the round-off of the current "
+                             f"time {t0:g} s: time would not advance ({self._fastest_material()})")
         return u
 
     def _fastest_material(self) -> str:
