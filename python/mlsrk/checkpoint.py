@@ -63,7 +63,8 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
     need = sum(a.nbytes for a in arrays.values()) + (64 << 10)
     check_disk_space(tmp, need, what="checkpoint")
     try:
-        with open(tmp, "wb", buffering=0) as fo, h5py.File(fo, "w") as f:
+        with open(tmp, "wb", buffering=0) as fo, \
+                h5py.File(fo, "w", libver=("v110", "v110")) as f:  # checksummed metadata
             f.attrs["format"] = FORMAT
             f.attrs["format_version"] = np.int64(FORMAT_VERSION)
             f.attrs["dim"] = np.int64(sim.dim)
@@ -71,7 +72,7 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
             f.attrs["steps"] = np.int64(s.steps)
             f.attrs["num_particles"] = np.int64(s.size)
             f.attrs["mlsrk_version"] = __import__("mlsrk").__version__
-            f.attrs["meta"] = meta_json
+            f.attrs["meta"] = np.bytes_(meta_json)  # in the checksummed object header
             # The phase field's stability estimate decides its substeps: part of the state.
             f.attrs["phase_field_laplacian_radius"] = np.float64(s.phase_field_laplacian_radius)
             g = f.create_group("particles")

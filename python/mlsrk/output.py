@@ -263,7 +263,10 @@ class FrameWriter:
     def _open(self, path, mode, h5mode):
         try:
             self._fileobj = open(path, mode, buffering=0)
-            self._file = h5py.File(self._fileobj, h5mode)
+            # v110 formats: checksummed superblock, object headers and chunk indexes (read
+            # by HDF5 >= 1.10, so by every recent VTK and ParaView).
+            kw = {"libver": ("v110", "v110")} if h5mode == "w" else {}
+            self._file = h5py.File(self._fileobj, h5mode, **kw)
         except BaseException:
             if self._fileobj is not None:
                 self._fileobj.close()
@@ -335,8 +338,10 @@ class FrameWriter:
         meta.attrs["format_version"] = np.int64(FORMAT_VERSION)
         meta.attrs["dim"] = np.int64(self.dim)
         meta.attrs["writer"] = _writer_version()
-        meta.attrs["scene"] = scene
-        meta.attrs["fields"] = "{}"
+        # Fixed-length strings live in the (checksummed) object header, unlike variable
+        # length ones (global heap): a damaged scene description is found when read.
+        meta.attrs["scene"] = np.bytes_(scene)
+        meta.attrs["fields"] = np.bytes_("{}")
 
     def _create_particle_datasets(self, n, prepared):
         root = self._file["VTKHDF"]
@@ -350,8 +355,8 @@ class FrameWriter:
             row_bytes = stored.dtype.itemsize * int(np.prod(tail, dtype=np.int64))
             _extendable(root["PointData"], name, tail, stored.dtype, rows(row_bytes), c)
             _extendable(root["Steps/PointDataOffsets"], name, (), np.int64, _META_CHUNK)
-        self._file["mlsrk"].attrs["fields"] = json.dumps(
-            {name: spec for name, (_, spec) in prepared.items()})
+        self._file["mlsrk"].attrs["fields"] = np.bytes_(json.dumps(
+            {name: spec for name, (_, spec) in prepared.items()}))
 
     # ------------------------------------------------------------------ frames
     def _prepare_field(self, name, value, n):

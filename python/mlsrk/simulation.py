@@ -300,8 +300,9 @@ class Simulation:
         """The arrays behind the NumPy views (sim.positions, ...) are the solver's own
         storage: a NaN position, a rest volume or mass <= 0, a material id out of range or
         duplicated ids written through them would corrupt memory or the results in the C++
-        core. Checked before every step, advance and run (what the solver itself evolves,
-        F and the current volumes, is left to its own divergence checks)."""
+        core. Checked before every step, advance and run (what the solver itself evolves
+        and checks, F, the current volumes and the concentrations, is left to its own
+        divergence checks)."""
         s = self._solver
         n = int(s.size)
         if n == 0:
@@ -341,11 +342,6 @@ class Simulation:
             what = (f"id {int(dup[0])} appears {int(counts[dup[0]])} times" if dup.size
                     else f"ids range over [{int(ids.min())}, {int(ids.max())}]")
             raise ValueError(f"sim.ids must hold every id 0..{n - 1} once (a permutation): {what}")
-        c = s.concentrations
-        if not np.isfinite(c).all():
-            bad = np.flatnonzero(~np.isfinite(c).all(axis=1))
-            raise ValueError(f"sim.concentrations must be finite: {bad.size} particle(s) hold "
-                             f"non-finite values, at {where(bad)}")
 
     def check_scene(self) -> None:
         """The checks run before the first step, callable earlier: bodies inside solid
