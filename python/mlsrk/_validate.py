@@ -204,4 +204,4 @@ def available_memory() -> int | None:
 
 
 def gigabytes(b: float) -> str:
-    return f"{b / 1e9:.3g} GB" if b >= 1e8 else f"{b / 1e6:.3g} MB"
+    return f"{b / 1e9:.3g} GB" if b >= 1e9 else f"{b / 1e6:.3g} MB"

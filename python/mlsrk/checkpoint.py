@@ -22,6 +22,7 @@ the file, and the simulation is left unchanged."""
 from __future__ import annotations
 
 import errno
+import io
 import json
 import math
 import os
@@ -62,26 +63,31 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
     arrays = {name: np.array(getattr(s, name)) for name in STATE_FIELDS}
     need = sum(a.nbytes for a in arrays.values()) + (64 << 10)
     check_disk_space(tmp, need, what="checkpoint")
+    # The file is built in memory and written with plain file I/O: a full disk then
+    # raises OSError here (HDF5 crashed the process when its own writes failed).
+    bio = io.BytesIO()
+    with h5py.File(bio, "w", libver=("v110", "v110")) as f:  # checksummed metadata
+        f.attrs["format"] = FORMAT
+        f.attrs["format_version"] = np.int64(FORMAT_VERSION)
+        f.attrs["dim"] = np.int64(sim.dim)
+        f.attrs["time"] = np.float64(s.time)
+        f.attrs["steps"] = np.int64(s.steps)
+        f.attrs["num_particles"] = np.int64(s.size)
+        f.attrs["mlsrk_version"] = __import__("mlsrk").__version__
+        f.attrs["meta"] = np.bytes_(meta_json)  # in the checksummed object header
+        # The phase field's stability estimate decides its substeps: part of the state.
+        f.attrs["phase_field_laplacian_radius"] = np.float64(s.phase_field_laplacian_radius)
+        g = f.create_group("particles")
+        for name in STATE_FIELDS:
+            g.create_dataset(name, data=arrays[name], fletcher32=arrays[name].size > 0)
+        n_col = len(sim._colliders)
+        centers = np.array([np.asarray(s.collider(k).center) for k in range(n_col)],
+                           dtype=np.float64).reshape(n_col, sim.dim)
+        f.create_group("colliders").create_dataset("center", data=centers)
+    del arrays
     try:
-        with open(tmp, "wb", buffering=0) as fo, \
-                h5py.File(fo, "w", libver=("v110", "v110")) as f:  # checksummed metadata
-            f.attrs["format"] = FORMAT
-            f.attrs["format_version"] = np.int64(FORMAT_VERSION)
-            f.attrs["dim"] = np.int64(sim.dim)
-            f.attrs["time"] = np.float64(s.time)
-            f.attrs["steps"] = np.int64(s.steps)
-            f.attrs["num_particles"] = np.int64(s.size)
-            f.attrs["mlsrk_version"] = __import__("mlsrk").__version__
-            f.attrs["meta"] = np.bytes_(meta_json)  # in the checksummed object header
-            # The phase field's stability estimate decides its substeps: part of the state.
-            f.attrs["phase_field_laplacian_radius"] = np.float64(s.phase_field_laplacian_radius)
-            g = f.create_group("particles")
-            for name in STATE_FIELDS:
-                g.create_dataset(name, data=arrays[name], fletcher32=arrays[name].size > 0)
-            n_col = len(sim._colliders)
-            centers = np.array([np.asarray(s.collider(k).center) for k in range(n_col)],
-                               dtype=np.float64).reshape(n_col, sim.dim)
-            f.create_group("colliders").create_dataset("center", data=centers)
+        with open(tmp, "wb") as fh:
+            fh.write(bio.getbuffer())
         os.replace(tmp, path)
     except (OSError, RuntimeError) as e:
         try:
@@ -185,8 +191,11 @@ def _check_state_arrays(path: str, d: dict, n_mat: int) -> None:
     """What the core must never see (a NaN position corrupts the neighbour grid)."""
     def bad(name, what, rows):
         rows = np.flatnonzero(rows)
+        example = d[name][rows[0]]
+        example = example.tolist() if hasattr(example, "tolist") else example
         raise CheckpointError(f"{path}: damaged checkpoint: particles/{name} {what} at "
-                              f"{rows.size} particle(s), rows {rows[:5].tolist()}")
+                              f"{rows.size} particle(s), rows {rows[:5].tolist()} (e.g. "
+                              f"{str(example)[:80]})")
 
     for name in ("positions", "velocities", "F", "concentrations", "volumes", "plastic_J",
                  "mixing_J", "stress", "velocity_gradient"):

@@ -55,6 +55,7 @@ kill in the middle of a write can leave HDF5 metadata inconsistent.
 from __future__ import annotations
 
 import errno
+import io
 import json
 import math
 import numbers
@@ -251,9 +252,16 @@ class FrameWriter:
         self._tmp = f"{self.path}.tmp-{os.getpid()}"
         try:
             check_disk_space(self._tmp, 64 << 10, what="results file")
-            self._open(self._tmp, "w+b", "w")
-            self._create_layout(scene)
-            self._file.flush()
+            # The empty layout is built in memory and written with plain file I/O (a full
+            # disk raises OSError); frames are then appended through a file object.
+            bio = io.BytesIO()
+            with h5py.File(bio, "w", libver=("v110", "v110")) as f:
+                self._file = f
+                self._create_layout(scene)
+            self._file = None
+            with open(self._tmp, "wb") as fh:
+                fh.write(bio.getbuffer())
+            self._open(self._tmp, "r+b", "r+")
         except BaseException as e:
             self._discard()
             if isinstance(e, (OSError, RuntimeError)) and not isinstance(e, BlockingIOError):
@@ -263,10 +271,7 @@ class FrameWriter:
     def _open(self, path, mode, h5mode):
         try:
             self._fileobj = open(path, mode, buffering=0)
-            # v110 formats: checksummed superblock, object headers and chunk indexes (read
-            # by HDF5 >= 1.10, so by every recent VTK and ParaView).
-            kw = {"libver": ("v110", "v110")} if h5mode == "w" else {}
-            self._file = h5py.File(self._fileobj, h5mode, **kw)
+            self._file = h5py.File(self._fileobj, h5mode)
         except BaseException:
             if self._fileobj is not None:
                 self._fileobj.close()
@@ -308,6 +313,8 @@ class FrameWriter:
 
     # ------------------------------------------------------------------ layout
     def _create_layout(self, scene):
+        # v110 formats: checksummed superblock, object headers and chunk indexes (read by
+        # HDF5 >= 1.10, so by every recent VTK and ParaView).
         f = self._file
         root = f.create_group("VTKHDF")
         root.attrs["Version"] = np.array(VTKHDF_VERSION, dtype=np.int64)
@@ -465,19 +472,28 @@ class FrameWriter:
         return k
 
     def _frame_need(self, n, prepared) -> int:
-        """Bytes a frame of n particles can add: its rows, plus one new chunk for every
-        dataset (HDF5 allocates whole chunks), plus metadata."""
-        rows = 8 * (3 + 2) * n + sum(stored.nbytes for stored, _ in prepared.values())
-        chunks = 0
-        if self._file is not None and "VTKHDF" in self._file:
-            def visit(_name, obj):
-                nonlocal chunks
-                if isinstance(obj, h5py.Dataset) and obj.chunks is not None:
-                    chunks += int(np.prod(obj.chunks)) * obj.dtype.itemsize
-            self._file["VTKHDF"].visititems(visit)
-        if self._fields is None:  # the per-particle datasets are created by this frame
-            chunks += 2 * rows
-        return int(rows + chunks + (256 << 10))
+        """Bytes a frame of n particles can add to the file: the new chunks of every dataset
+        the frame's rows reach into (HDF5 allocates whole chunks), plus metadata."""
+        need = 32 << 10  # chunk indexes and object headers
+        if self._fields is None:  # this frame creates the per-particle datasets
+            rows = 8 * (3 + 2) * n + sum(stored.nbytes for stored, _ in prepared.values())
+            need += 2 * rows
+        per_particle = ("Points", "Vertices/Connectivity", "Vertices/Offsets")
+
+        def visit(name, obj):
+            nonlocal need
+            if not isinstance(obj, h5py.Dataset) or obj.chunks is None:
+                return
+            if name in per_particle or name.startswith("PointData/"):
+                add = n + 1 if name == "Vertices/Offsets" else n
+            else:
+                add = 1
+            rows0, crows = obj.shape[0], obj.chunks[0]
+            chunks = -(-(rows0 + add) // crows) - (-(-rows0 // crows))
+            need += chunks * int(np.prod(obj.chunks)) * obj.dtype.itemsize
+
+        self._file["VTKHDF"].visititems(visit)
+        return int(need)
 
     def _append_frame(self, t, pos, n, prepared) -> int:
         if self._fields is None:

@@ -137,9 +137,6 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
         fps = fps0
         # The results file lives next to the checkpoint (the folder may have moved).
         results = os.path.join(os.path.dirname(os.path.abspath(ckpt)), meta0["results"])
-        if not os.path.isfile(results):
-            raise FileNotFoundError(errno.ENOENT, f"the results file of checkpoint {ckpt} is "
-                                                  f"missing", results)
     fps = float(scene.output.get("fps", 30.0) if fps is None else fps)
     until = float(scene.end_time if until is None else until)
 
@@ -148,7 +145,10 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
         sim._check_fields(fields)
     run_id = uuid.uuid4().hex
     if meta0 is not None:
-        load_checkpoint(sim, ckpt)
+        load_checkpoint(sim, ckpt)  # checks every array before the simulation takes it
+        if not os.path.isfile(results):
+            raise FileNotFoundError(errno.ENOENT, f"the results file of checkpoint {ckpt} is "
+                                                  f"missing", results)
         from .output import read_results
         res = read_results(results)
         have = res.attributes.get("run_id")

@@ -26,9 +26,10 @@ MAX_STEPS = 10**8
 MAX_FRAMES = 10**6
 #: ... or a phase field needing more right-hand-side evaluations per time step.
 MAX_PHASE_EVALUATIONS = 10**5
-# Memory model of _bytes_per_particle (bytes): state at add, total at rest, per neighbour.
+# Memory model of _bytes_per_particle (bytes): state at add; total without neighbours, with
+# the in-memory copy a checkpoint makes (about the state again); per neighbour.
 _STATE_BYTES = {2: 330, 3: 490}
-_BASE_BYTES = {2: 450, 3: 600}
+_BASE_BYTES = {2: 450 + 330, 3: 600 + 490}
 _NEIGHBOR_BYTES = 12
 
 
@@ -213,7 +214,8 @@ class Simulation:
         """Estimated memory of one particle once stepping (state, neighbour rows, shape
         function cache, ghosts): measured 573-608 B in 2D and 1100-1210 B in 3D at
         kernel_scale 1 (peak RSS per particle, 160 000 / 125 000 particles), growing with
-        the neighbour count (4 kernel_scale)^d by about 10 B per neighbour."""
+        the neighbour count (4 kernel_scale)^d by about 10 B per neighbour; plus the copy
+        of the state a checkpoint makes in memory."""
         nb = (4.0 * self.params.kernel_scale) ** self.dim
         return int(_BASE_BYTES[self.dim] + _NEIGHBOR_BYTES * nb)
 
@@ -336,12 +338,17 @@ class Simulation:
             raise ValueError(f"sim.material_ids must be in [0, {nmat - 1}] (the simulation has "
                              f"{nmat} materials): {bad.size} particle(s) hold others, at "
                              f"{where(bad)}, e.g. {int(mat[bad[0]])}")
-        if ids.min() < 0 or ids.max() >= n or np.bincount(ids, minlength=n).max() > 1:
-            counts = np.bincount(np.clip(ids, 0, n - 1), minlength=n)
-            dup = np.flatnonzero(counts > 1)
-            what = (f"id {int(dup[0])} appears {int(counts[dup[0]])} times" if dup.size
-                    else f"ids range over [{int(ids.min())}, {int(ids.max())}]")
-            raise ValueError(f"sim.ids must hold every id 0..{n - 1} once (a permutation): {what}")
+        out = (ids < 0) | (ids >= n)
+        if out.any():
+            bad = np.flatnonzero(out)
+            raise ValueError(f"sim.ids must hold every id 0..{n - 1} once (a permutation): "
+                             f"{bad.size} particle(s) hold ids out of range, at {where(bad)}")
+        counts = np.bincount(ids, minlength=n)
+        if counts.max() > 1:
+            dup = int(np.flatnonzero(counts > 1)[0])
+            raise ValueError(f"sim.ids must hold every id 0..{n - 1} once (a permutation): id "
+                             f"{dup} appears {int(counts[dup])} times, at "
+                             f"{where(np.flatnonzero(ids == dup))}")
 
     def check_scene(self) -> None:
         """The checks run before the first step, callable earlier: bodies inside solid
@@ -752,7 +759,7 @@ class Simulation:
                  "stress": 9, "id": 1, "plastic_J": 1, "concentration": 4}
         names = self.field_names() if fields is None else fields
         per = 8 * (3 + 2 + sum(comps.get(n, 1) for n in names))
-        return int(per * self.num_particles + 4096)
+        return int(per * self.num_particles + 512)
 
     def frame_fields(self, fields=None) -> dict:
         """Per-particle fields in id order, as written to results files."""
