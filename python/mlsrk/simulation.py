@@ -401,24 +401,30 @@ class Simulation:
                     f"its velocity or set dt_max <= {0.5 * h / speed:.3g} s")
 
     def _check_phase_field_cost(self) -> None:
+        """The explicit phase-field limit estimated from the parameters, Δt_E ≈ safety ·
+        min(a⁴/(L κ), a²/(L A)) (within a factor 1.4 of the core's spectral estimate on a
+        lattice; the core's own estimate would rebuild the neighbourhoods, which moves the
+        state of volume-corrected fluids), against the time step."""
         pf = self.phase_field
         if pf is None:
             return
-        euler = float(self._solver.phase_field_dt())
+        a = self.params.kernel_scale * self.spacing
+        L = pf.mobility
+        euler = pf.safety * min(a ** 4 / (L * pf.kappa), a ** 2 / (L * pf.barrier))
         dt = float(self._solver.stable_dt())
         reach = dt / euler if euler > 0 else math.inf
         if pf.integrator == "euler" or reach <= 0.25:
             evals = reach
         else:  # RKL2: up to 64 stages per super-step of reach (s^2 + s - 2)/4
             evals = 64.0 * math.ceil(reach / 1039.5) if reach > 1039.5 else 64.0
-        self._phase_evaluations = evals
         if not evals <= MAX_PHASE_EVALUATIONS:
             raise ValueError(
                 f"the phase field (mobility={pf.mobility!r}, kappa={pf.kappa!r}, barrier="
                 f"{pf.barrier!r}, integrator={pf.integrator!r}) needs about {evals:.3g} "
-                f"evaluations per time step (its explicit limit is {euler:.3g} s, the step "
-                f"{dt:.3g} s), more than {MAX_PHASE_EVALUATIONS:g}: it would not finish. Lower "
-                f"the mobility or kappa" + (", or use integrator='rkl2'" if pf.integrator == "euler" else ""))
+                f"evaluations per time step (its explicit limit is about {euler:.3g} s, the "
+                f"step {dt:.3g} s), more than {MAX_PHASE_EVALUATIONS:g}: it would not finish. "
+                f"Lower the mobility or kappa"
+                + (", or use integrator='rkl2'" if pf.integrator == "euler" else ""))
 
     def _check_until(self, until, name: str = "until") -> float:
         """`until` is a finite time after the current one that the steps can reach."""
@@ -502,7 +508,10 @@ class Simulation:
                 raise ValueError(f"velocity (a function) must return finite values of shape "
                                  f"{x.shape}, got shape {u.shape}")
         else:
-            arr = velocity if isinstance(velocity, np.ndarray) else None
+            try:
+                arr = None if isinstance(velocity, (str, bytes)) else np.asarray(velocity, dtype=float)
+            except (TypeError, ValueError):
+                arr = None
             if arr is not None and arr.ndim == 2:  # one velocity per particle
                 u = np.asarray(arr, dtype=float)
                 if u.shape != x.shape or not np.all(np.isfinite(u)):
