@@ -158,10 +158,13 @@ class WriterLock:
     and the holder's pid before touching anything."""
 
     def __init__(self, path):
-        import fcntl
-
         self.path = os.fspath(path)
         self.lock_path = self.path + ".lock"
+        self._fd = None
+        try:
+            import fcntl
+        except ImportError:  # no flock (Windows): no lock
+            return
         for _ in range(100):
             try:
                 fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
