@@ -23,7 +23,7 @@ parentheses)::
     [solver]                     # all optional, see mlsrk.Simulation
     gravity = [0, -9.81]         # m/s² (default −9.81 along the last axis)
     kernel_scale, regularization, guard, blending, cfl, dt_max, mass_floor,
-    contact_distance, reorder_interval, damping, filter, pair_pressure,
+    contact_distance, reorder_interval, damping, filter, pair_pressure, shifting_rest,
     conservative (true/false)
 
     [materials.water]            # one table per material; the name is yours
@@ -78,6 +78,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -101,6 +102,11 @@ class SceneError(ValueError):
 
 
 _REQUIRED = object()
+
+
+def _strip(message: str, key: str) -> str:
+    """A message that starts with the key it is reported under, without that prefix."""
+    return message[len(key) + 2:] if key and message.startswith(key + ": ") else message
 _REGISTERED: dict = {}
 
 
@@ -284,8 +290,9 @@ class Scene:
         """The Simulation of this scene at `resolution` (spacing / resolution)."""
         from .simulation import Simulation
 
-        if not (isinstance(resolution, (int, float)) and resolution > 0 and math.isfinite(resolution)):
-            raise ValueError(f"resolution must be a finite number > 0, got {resolution!r}")
+        from . import _validate
+
+        resolution = _validate.positive("resolution", resolution)
         kw = dict(self.solver)
         if self.domain is not None:
             d = self.domain
@@ -293,20 +300,34 @@ class Scene:
                       walls=d["walls"], wall_friction=d["wall_friction"])
         else:
             kw.update(walls=None)
-        sim = Simulation(dim=self.dim, spacing=self.spacing / resolution, threads=threads, **kw)
+        try:
+            sim = Simulation(dim=self.dim, spacing=self.spacing / resolution, threads=threads, **kw)
+        except ValueError as e:
+            raise SceneError(self.file, "", str(e)) from None
         for b in self.bodies:
             try:
                 group = sim.add(b["shape"], self.materials[b["material"]], velocity=b["velocity"],
                                 jitter=b["jitter"], seed=b["seed"], kinematic=b["kinematic"],
-                                concentration=b["concentration"])
+                                concentration=b["concentration"], name=b["key"])
             except ValueError as e:
-                raise SceneError(self.file, b["key"], str(e)) from None
+                raise SceneError(self.file, b["key"], _strip(str(e), b["key"])) from None
             if b["hydrostatic"]:
                 sim.set_hydrostatic(group)
         for c in self.colliders:
-            for shape in c["shapes"]:
-                sim.add_collider(shape, contact=c["contact"], friction=c["friction"],
-                                 velocity=c["velocity"], inside=c["inside"])
+            for j, shape in enumerate(c["shapes"]):
+                label = c["key"] if len(c["shapes"]) == 1 else f"{c['key']}.centers[{j}]"
+                try:
+                    sim.add_collider(shape, contact=c["contact"], friction=c["friction"],
+                                     velocity=c["velocity"], inside=c["inside"], name=label)
+                except ValueError as e:
+                    raise SceneError(self.file, c["key"], str(e)) from None
+        try:
+            sim.check_scene()  # bodies inside colliders, colliders too fast, phase field cost
+        except ValueError as e:
+            msg = str(e)
+            m = re.match(r"(bodies\[\d+\]|colliders\[\d+\])", msg)
+            key = m.group(1) if m else ("phase_field" if "phase field" in msg else "")
+            raise SceneError(self.file, key, _strip(msg, key)) from None
         return sim
 
     def describe(self) -> dict:
@@ -336,6 +357,11 @@ def parse_scene(text: str, file: str = "<scene>") -> Scene:
     top = _Table(data, "", file)
     stem = os.path.splitext(os.path.basename(file))[0]
     name = top.string("name", stem)
+    from .runner import check_name
+    try:
+        check_name(name)
+    except ValueError as e:
+        raise top.error("name", str(e)) from None
     description = top.string("description", "")
     dim = top.number("dim", integer=True)
     if dim not in (2, 3):
@@ -377,7 +403,7 @@ def parse_scene(text: str, file: str = "<scene>") -> Scene:
                               ("cfl", 0.0, True), ("dt_max", 0.0, True),
                               ("mass_floor", 0.0, True), ("contact_distance", 0.0, False),
                               ("damping", 0.0, False), ("filter", 0.0, False),
-                              ("pair_pressure", 0.0, False)):
+                              ("pair_pressure", 0.0, False), ("shifting_rest", 0.0, False)):
             if sol.has(k):
                 solver[k] = sol.number(k, lo=lo_, lo_open=open_)
         if sol.has("conservative"):

@@ -34,7 +34,9 @@ struct MaterialParams {
   double gamma = 7.0;
   // Volume correction: per step, J relaxes toward the configuration's estimate by this
   // fraction (0: off, 1: the talk's outright replacement), F rescaled accordingly.
-  double volume_relaxation = 0.05;
+  // Off by default, as in Python's mlsrk.Fluid (on disordered particles the estimate is
+  // noisy, and 0.05 made the resting column move within 1 000 steps, docs/design.md §5).
+  double volume_relaxation = 0.0;
   bool tension = false;           // allow p < 0 (off for free-surface liquids)
   // Neo-Hookean Lamé parameters (Pa).
   double mu = 0.0;
