@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include <Eigen/SVD>
+
 namespace mlsrk {
 
 void sort_neighbor_rows(NeighborList& list) {
@@ -42,14 +44,27 @@ void build_pair_table(const PeriodicBox<Dim>& box, double a, const Vec<Dim>* x, 
       }
     }
     // G ← A⁻ᵀ G makes Σ_j (x_j − x_q) ⊗ G_j = A A⁻¹ = I. A is I + O(ε) wherever the
-    // correction is healthy. Where the conditioning guard has cut a direction out
-    // (collinear or coplanar neighbors, det A → 0) that direction has no gradient to
-    // restore, and a lone point (b = 0) has G = 0: those points keep G as it is.
+    // correction is healthy. Where it is not (det A ≤ 0.1: a pair or a line of particles,
+    // whose gradient is undetermined across; the guard then cuts that direction) the
+    // pseudo-inverse of A with singular values below 0.1 dropped is used: Σ (x_j − x_q) ⊗
+    // G_j becomes the orthogonal projector P onto the directions the neighbors span, which
+    // is symmetric, so an isotropic stress (a fluid's pressure) still exerts no net
+    // torque. (Left uncorrected, a spinning water drop shedding pairs of particles drifted
+    // its angular momentum by 2e-8 per step.) A lone point (A = 0) keeps G = 0.
+    if (!linear_gradient_correction) continue;
     const double det = A.determinant();
-    if (linear_gradient_correction && det > 0.1) {
-      const Mat<Dim> T = A.inverse().transpose();
-      for (Index s = begin; s < end; ++s) table.G[s] = T * table.G[s];
+    Mat<Dim> T;
+    if (det > 0.1) {
+      T = A.inverse().transpose();
+    } else {
+      const Eigen::JacobiSVD<Mat<Dim>> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Vec<Dim> inv = Vec<Dim>::Zero();
+      for (int k = 0; k < Dim; ++k)
+        if (svd.singularValues()[k] > 0.1) inv[k] = 1.0 / svd.singularValues()[k];
+      // (A⁺)ᵀ = U S⁺ Vᵀ
+      T = svd.matrixU() * inv.asDiagonal() * svd.matrixV().transpose();
     }
+    for (Index s = begin; s < end; ++s) table.G[s] = T * table.G[s];
   }
 }
 

@@ -42,7 +42,7 @@ Solver<Dim>::Solver(const SolverParams& params, const PeriodicBox<Dim>& domain,
   correction_params_.a = params.kernel_scale * params.spacing;
   correction_params_.regularization = params.regularization;
   correction_params_.guard = params.guard;
-  pair_norm_ = pair_pressure_normalization<Dim>(params.spacing, correction_params_.a);
+  number_density_constants<Dim>(params.spacing, correction_params_.a, nd_C_, nd_kappa_);
 }
 
 template <int Dim>
@@ -283,6 +283,7 @@ void Solver<Dim>::volume_pass() {
   const double inv_ad = 1.0 / pow_d<Dim>(correction_params_.a);
   const Mat<Dim> I = Mat<Dim>::Identity();
   const bool extended = plastic_ || mixed_;
+  nd_share_.assign(static_cast<size_t>(n), 0.0);
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     const MaterialParams& mat = materials_[p_.material[i]];
@@ -292,6 +293,33 @@ void Solver<Dim>::volume_pass() {
     if (mat.kind != MaterialKind::Fluid) {
       p_.V[i] = p_.V0[i] * (extended ? J * p_.Jp[i] : J);
       continue;
+    }
+    if (params_.number_density) {
+      // V_i = C / Σ_j W_ij over every neighbor (other materials and wall ghosts fill
+      // space too): the fluid's J is a function of the configuration (number_density.hpp).
+      // Where the neighborhood is one-sided (free surfaces) the sum undercounts, and J
+      // blends into its rate-form prediction det F (F advanced by L): a surface particle
+      // keeps the small pressure of its depth instead of none, which left the top row
+      // free to bunch up (a resting column's top row started a 2e-2 √(gH) slosh at step
+      // 14 000), and the same weight is the share of its pressure that acts through the
+      // pair forces, the rest through the Galerkin force (whose one-sided RK gradients
+      // hold a free surface). One-sidedness: the normalized first moment |Σ W r|/Σ W a
+      // (~0 inside, ~0.5 at a flat surface), pairs fully below 0.05, Galerkin above 0.1:
+      // with the volume correction's wider 0.1–0.25 ramp the second row from the top was
+      // partly on pairs and the top rows still bunched up at step 14 000.
+      double sum = 0.0;
+      Vec<Dim> first = Vec<Dim>::Zero();
+      for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+        const Vec<Dim> d = domain_.displacement(p_.x[i], wx_[neighbors_.indices[s]]);
+        const double w = radial_kernel(d.norm(), inv_a);
+        sum += w;
+        first += w * d * inv_a;
+      }
+      const double t = std::clamp((0.1 - first.norm() / sum) / 0.05, 0.0, 1.0);
+      const double weight = t * t * (3.0 - 2.0 * t);
+      const double J_config = nd_C_ / sum / p_.V0[i];
+      J = weight >= 1.0 ? J_config : J * std::pow(J_config / J, weight);
+      nd_share_[i] = weight;
     }
     if (mat.volume_relaxation > 0.0) {
       // Volume correction (DESIGN.md §2): V_i = V0_i / Σ_j V0_j W_ij, W = Φ/a^d (that is
@@ -395,14 +423,15 @@ void Solver<Dim>::stress_pass() {
     const double shift = std::max(0.0, rho * gravity_.dot(ghosts_.x[k - n] - p_.x[src]));
     wsigma_[k] = ghosts_.stress(k - n, p_.sigma[src]) - shift * Mat<Dim>::Identity();
   }
-  // The pair-pressure share θ p⁺ of fluid rows leaves the Galerkin stress (pair_pressure.hpp).
+  // With the number-density pressure, a fluid row's pressure leaves the Galerkin stress
+  // and acts through pair forces (number_density.hpp).
   wpair_.assign(static_cast<size_t>(total), 0.0);
-  if (params_.pair_pressure > 0.0) {
+  if (params_.number_density) {
 #pragma omp parallel for schedule(static)
     for (Index k = 0; k < total; ++k) {
       const Index src = k < n ? k : ghosts_.source[k - n];
       if (materials_[p_.material[src]].kind != MaterialKind::Fluid) continue;
-      const double share = params_.pair_pressure * std::max(0.0, -wsigma_[k].trace() / Dim);
+      const double share = nd_share_[src] * (-wsigma_[k].trace() / Dim);
       wpair_[k] = share;
       wsigma_[k] += share * Mat<Dim>::Identity();
     }
@@ -415,8 +444,6 @@ void Solver<Dim>::force_gather() {
   force_.resize(static_cast<size_t>(n));
   lumped_.resize(static_cast<size_t>(n));
   const double inv_a = 1.0 / correction_params_.a;
-  const double pair_scale = params_.pair_pressure;
-  const double inv_cell = 1.0 / pow_d<Dim>(params_.spacing);
   // f_i = −Σ_j σ_j ∇N_i(x_j) V_j (docs/design.md §2): ∇N_i(x_j) is the mirrored entry of
   // the pair table. Σ_i f_i = 0 because Σ_i ∇N_i(x_j) = 0, and Σ_i x_i × f_i = 0 because
   // Σ_i (x_i − x_j) ⊗ ∇N_i(x_j) = I and σ is symmetric.
@@ -432,22 +459,26 @@ void Solver<Dim>::force_gather() {
       f += fj;
       mass += pairs_.N[t] * wm_[j];
     }
-    if (pair_scale > 0.0) {
-      // Central pair forces −(P_i + P_j) V_i V_j ∇_i W_ij / c, P = θ p⁺ (pair_pressure.hpp).
-      const double Pi = wpair_[i];
+    if (params_.number_density) {
+      // f_i = −Σ_j (p_i V_i² + p_j V_j²) W'(r_ij) e_ij / (κ C) (number_density.hpp); a
+      // neighbor of another material takes the fluid particle's pressure.
+      const double Pi = wpair_[i], Vi2 = p_.V[i] * p_.V[i];
       for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
         const Index j = neighbors_.indices[s];
-        const double P = Pi + wpair_[j];
-        if (P == 0.0 || j == i) continue;
+        if (j == i) continue;
+        const Index src = j < n ? j : ghosts_.source[j - n];
+        const bool fluid_i = materials_[p_.material[i]].kind == MaterialKind::Fluid;
+        const bool fluid_j = materials_[p_.material[src]].kind == MaterialKind::Fluid;
+        if (!fluid_i && !fluid_j) continue;
+        const double Pj = wpair_[j];
+        const double Vj2 = wV_[j] * wV_[j];
+        const double term = fluid_i && fluid_j ? Pi * Vi2 + Pj * Vj2 : (fluid_i ? Pi : Pj) * (Vi2 + Vj2);
+        if (term == 0.0) continue;
         const Vec<Dim> d = domain_.displacement(wx_[j], p_.x[i]);  // x_i − x_j
         const double r = d.norm();
         if (!(r > 0.0)) continue;
-        const double dW = radial_kernel_derivative(r, inv_a);
-        if (dW == 0.0) continue;
-        // ∇_i W_ij = W'(r) (x_i − x_j)/r; c scales with the pair's mean volume.
-        const double c = pair_norm_ * 0.5 * (p_.V[i] + wV_[j]) * inv_cell;
-        const Vec<Dim> fj = -(P * p_.V[i] * wV_[j] * dW / (r * c)) * d;
-        f += fj;
+        const double dB = radial_kernel_derivative(r, inv_a);
+        f -= (term * dB / (nd_kappa_ * nd_C_ * r)) * d;
       }
     }
     force_[i] = f;

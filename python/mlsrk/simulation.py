@@ -86,8 +86,10 @@ class Simulation:
     holds a resting column as long as the talk's scheme does (docs/design.md §5).
     filter: pair velocity filter rate (≥ 0, 0 off): central impulses relax the part of
     the relative velocity of neighbors that the linear field does not reproduce at the
-    rate filter · c/a; conserves both momenta. pair_pressure: share θ in [0, 1] of fluid
-    pressure exerted through central SPH pair forces (experimental, docs/design.md §5).
+    rate filter · c/a; conserves both momenta. fluid_pressure: "galerkin" (the talk's:
+    J from J̇ = J tr L, pressure through the Galerkin force) or "number_density" (J from
+    the configuration, V_i = C/Σ_j W_ij, pressure through central pair forces that are the
+    exact gradient of the stored energy; Hu & Adams 2006; docs/design.md §5).
     contact_distance: wall contact within
     this many Δx (≥ 0). reorder_interval: steps between cell reorderings of storage
     (0 = never). shifting: particle-shifting coefficient β ≥ 0 for fluids (0: off):
@@ -106,7 +108,7 @@ class Simulation:
     def __init__(self, dim: int = 2, spacing: float = 0.01, domain=None, *, periodic=None,
                  gravity=None, kernel_scale: float = 1.0, regularization: float = 1e-3,
                  guard: float = 1e-3, blending: float = 0.98, filter: float = 0.0,
-                 pair_pressure: float = 0.0, cfl: float = 0.4,
+                 fluid_pressure: str = "galerkin", cfl: float = 0.4,
                  dt_max: float = 1e-2, walls: str | None = "separate", wall_friction: float = 0.0,
                  mass_floor: float = 0.5, contact_distance: float = 0.5,
                  conservative: bool = False,
@@ -135,7 +137,10 @@ class Simulation:
             raise TypeError(f"conservative must be True or False, got {conservative!r}")
         p.conservative = bool(conservative)
         p.filter = _validate.in_range("filter", filter, 0.0, 10.0)
-        p.pair_pressure = _validate.in_range("pair_pressure", pair_pressure, 0.0, 1.0)
+        if fluid_pressure not in ("galerkin", "number_density"):
+            raise ValueError(f"fluid_pressure must be 'galerkin' or 'number_density', got {fluid_pressure!r}")
+        p.number_density = fluid_pressure == "number_density"
+        self.fluid_pressure = fluid_pressure
         p.contact_distance = _validate.positive("contact_distance", contact_distance, allow_zero=True)
         p.reorder_interval = _validate.integer("reorder_interval", reorder_interval, lo=0)
         p.shifting = _validate.in_range("shifting", shifting, 0.0, 100.0)
@@ -562,6 +567,9 @@ class Simulation:
         gn = np.linalg.norm(g)
         if gn == 0:
             return
+        if self.params.number_density:
+            self._compress_hydrostatic(g, gn, group)
+            return
         up = -g / gn
         groups = self._groups if group is None else [group]
         where = np.empty(self.num_particles, dtype=np.int64)
@@ -576,6 +584,38 @@ class Simulation:
             p = m.density * gn * (h.max() + 0.5 * self.spacing - h)
             J = (1.0 + m.gamma * p / m.bulk_modulus) ** (-1.0 / m.gamma)
             F[k] = (J ** (1.0 / self.dim))[:, None, None] * np.eye(self.dim)
+
+    def _compress_hydrostatic(self, g, gn, group) -> None:
+        """set_hydrostatic for fluid_pressure="number_density", where J is a function of
+        the positions: each fluid group is compressed along gravity, h → h_0 + ∫ J_geo dh,
+        so that its number-density J is the hydrostatic one. The number density answers a
+        compression δ of the lattice with κ δ (number_density.hpp), so the geometric
+        compression is 1 − J_geo = (1 − J)/κ."""
+        up = -g / gn
+        groups = self._groups if group is None else [group]
+        where = np.empty(self.num_particles, dtype=np.int64)
+        where[self.ids] = np.arange(self.num_particles)
+        _, kappa = _core.number_density_constants(self.dim, self.spacing,
+                                                  self.params.kernel_scale * self.spacing)
+        x = self.positions
+        for grp in groups:
+            m = self.materials[grp.material_index]
+            if not isinstance(m, Fluid):
+                continue
+            k = where[grp.ids]
+            h = x[k] @ up
+            top, bottom = h.max() + 0.5 * self.spacing, h.min() - 0.5 * self.spacing
+            # J_geo(h) on a fine grid, integrated from the bottom (trapezoids)
+            s = np.linspace(bottom, top, 2001)
+            p = m.density * gn * (top - s)
+            J = (1.0 + m.gamma * p / m.bulk_modulus) ** (-1.0 / m.gamma)
+            J_geo = 1.0 - (1.0 - J) / kappa
+            height = np.concatenate([[0.0], np.cumsum(0.5 * (J_geo[1:] + J_geo[:-1]) * np.diff(s))])
+            h_new = bottom + np.interp(h, s, height)
+            x[k] += (h_new - h)[:, None] * up[None, :]
+            # the rate-form J of the free-surface rows (number_density.hpp) starts there too
+            Jk = np.interp(h, s, J)
+            self.F[k] = (Jk ** (1.0 / self.dim))[:, None, None] * np.eye(self.dim)
 
     def add_collider(self, shape, *, contact: str = "slip", friction: float = 0.0, velocity=None,
                      inside: bool = False, name: str | None = None) -> int:
@@ -817,7 +857,7 @@ class Simulation:
             "periodic": self.periodic, "gravity": self.gravity,
             "kernel_scale": self.params.kernel_scale, "regularization": self.params.regularization,
             "blending": self.params.blending, "conservative": self.params.conservative,
-            "filter": self.params.filter, "pair_pressure": self.params.pair_pressure,
+            "filter": self.params.filter, "fluid_pressure": self.fluid_pressure,
             "shifting_rest": self.params.shifting_rest, "mass_floor": self.params.mass_floor,
             "guard": self.params.guard, "contact_distance": self.params.contact_distance,
             "reorder_interval": self.params.reorder_interval,

@@ -14,7 +14,7 @@
 #include "mlsrk/material.hpp"
 #include "mlsrk/mixture.hpp"
 #include "mlsrk/neighbor_grid.hpp"
-#include "mlsrk/pair_pressure.hpp"
+#include "mlsrk/number_density.hpp"
 #include "mlsrk/pair_table.hpp"
 #include "mlsrk/particles.hpp"
 #include "mlsrk/phase_field.hpp"
@@ -45,9 +45,9 @@ struct SolverParams {
   // Σ m u and Σ x × m u exactly. It is the damping half of hourglass control
   // (Ganzenmüller 2015, CMAME 286) for the zero-energy modes of nodal integration. 0: off.
   double filter = 0.0;
-  // Pair pressure share θ in [0, 1] (pair_pressure.hpp): the part of each fluid's pressure
-  // exerted through central pair forces rather than the Galerkin force. 0: all Galerkin.
-  double pair_pressure = 0.0;
+  // Fluid pressure from the number density through central pair forces (number_density.hpp);
+  // false: from J̇ = J tr L through the Galerkin force (the talk's).
+  bool number_density = false;
   double cfl = 0.4;               // Δt ≤ cfl Δx / (c + |u|)
   double dt_max = 1e-2;           // user maximum Δt (s)
   double mass_floor = 0.5;        // lumped mass ≥ mass_floor · m_i (talk's scheme only)
@@ -214,12 +214,13 @@ class Solver {
   NeighborList neighbors_;
   CorrectionCache<Dim> cache_;
   PairTable<Dim> pairs_;
-  double pair_norm_ = 1.0;  // c of pair_pressure.hpp
+  double nd_C_ = 1.0, nd_kappa_ = 1.0;  // C and κ of number_density.hpp
+  std::vector<double> nd_share_;  // per particle: share of its pressure through pair forces
   std::vector<Vec<Dim>> force_, uh_, shift_;
   // boundary pass: nearest obstacle in range (−1: none), its normal, the obstacles' impulse
   std::vector<int> contact_id_;
   std::vector<Vec<Dim>> contact_normal_, impulse_;
-  std::vector<double> lumped_, pressure_, kernel_sum_, wpair_;  // wpair_: θ p⁺ per work row
+  std::vector<double> lumped_, pressure_, kernel_sum_, wpair_;  // wpair_: the pair pressure per work row
   std::vector<Vec<Dim>> filtered_, blend_;
   PhaseFieldParams phase_params_;
   PhaseField<Dim> phase_;

@@ -10,6 +10,7 @@
 
 #include "mlsrk/correction.hpp"
 #include "mlsrk/neighbor_grid.hpp"
+#include "mlsrk/number_density.hpp"
 #include "mlsrk/shape_functions.hpp"
 #include "numpy_util.hpp"
 
@@ -143,6 +144,13 @@ void bind_dim(py::module_& m) {
 void bind_core(py::module_& m) {
   bind_dim<2>(m);
   bind_dim<3>(m);
+  m.def("number_density_constants", [](int dim, double spacing, double a) {
+    double C = 0.0, kappa = 0.0;
+    if (dim == 2) number_density_constants<2>(spacing, a, C, kappa);
+    else number_density_constants<3>(spacing, a, C, kappa);
+    return py::make_tuple(C, kappa);
+  }, py::arg("dim"), py::arg("spacing"), py::arg("a"),
+  "C and κ of the number-density pressure (number_density.hpp) for the rest lattice.");
   m.def("set_num_threads", [](int n) {
 #ifdef _OPENMP
     omp_set_num_threads(n);

@@ -1,0 +1,77 @@
+#pragma once
+// Fluid pressure from the number density, through central pair forces (Hu & Adams 2006,
+// JCP 213): each fluid particle's volume is a function of the configuration,
+//   V_i = C / Σ_j W(|x_i − x_j|)   (C: V = Δx^d on the rest lattice),
+// J_i = V_i / V0_i sets its pressure by the equation of state, and the pressure force is
+// the exact gradient of the stored energy Σ_i V0_i ψ(J_i),
+//   f_i = −Σ_j (p_i V_i² + p_j V_j²) W'(r_ij) e_ij / (κ C),   e_ij = (x_i − x_j)/r_ij,
+// while the Galerkin force carries the rest of the stress (viscous, deviatoric).
+//
+// Why (docs/design.md §5): with J from J̇ = J tr L the discrete volume is not a function
+// of the configuration, and under compression volume-preserving motions of 3–5 Δx
+// wavelength release the stored energy: a perfect lattice in a periodic box at
+// p = 0.02 K grew round-off to 1e-2 c in 3000 steps. Here the energy is a function of the
+// positions and the compressed lattice stays at round-off (3e-15 c over 8000 steps);
+// the forces are central and antisymmetric, so Σ m u and Σ x × m u are kept exactly.
+// The kernel is Wendland C2 (support 2a): with the cubic B-spline the square lattice is
+// a saddle of this energy and rearranges (pressure fell 20 %), with Wendland C2 it is a
+// minimum (Dehnen & Aly 2012, MNRAS 425: no pairing).
+//
+// κ: on a lattice, Σ_j W'(r_j) r_j / d differs from −Σ_j W(r_j) (their continuum
+// values agree); dividing the force by κ = −Σ_j W'(r_j) r_j / (d Σ_j W(r_j)) makes it a
+// consistent pressure gradient, −V ∇p, with the bulk modulus K (a constant factor:
+// the force stays the gradient of Σ V0 ψ / κ).
+// A particle of another material next to a fluid one bounds it like a wall: the pair
+// uses the fluid particle's pressure for both.
+#include <cmath>
+
+#include "mlsrk/types.hpp"
+
+namespace mlsrk {
+
+// Wendland C2 W(q) = (1 − q/2)⁴ (1 + 2q), q = r/a < 2 (unnormalized: C absorbs it).
+inline double radial_kernel(double r, double inv_a) {
+  const double q = r * inv_a;
+  if (q >= 2.0) return 0.0;
+  const double t = 1.0 - 0.5 * q;
+  return t * t * t * t * (1.0 + 2.0 * q);
+}
+
+// dW/dr (≤ 0) at distance r.
+inline double radial_kernel_derivative(double r, double inv_a) {
+  const double q = r * inv_a;
+  if (q >= 2.0) return 0.0;
+  const double t = 1.0 - 0.5 * q;
+  return inv_a * (-5.0 * q * t * t * t);
+}
+
+// Sums over the square lattice of spacing Δx (self included) of W(r) and of −W'(r) r / d.
+template <int Dim>
+void lattice_kernel_sums(double spacing, double a, double& sum, double& gradient_sum) {
+  const int reach = static_cast<int>(std::ceil(2.0 * a / spacing));
+  sum = gradient_sum = 0.0;
+  int idx[3] = {-reach, -reach, -reach};
+  while (true) {
+    Vec<Dim> d;
+    for (int k = 0; k < Dim; ++k) d[k] = idx[k] * spacing;
+    const double r = d.norm();
+    sum += radial_kernel(r, 1.0 / a);
+    gradient_sum += -radial_kernel_derivative(r, 1.0 / a) * r / Dim;
+    int k = 0;
+    while (k < Dim && ++idx[k] > reach) idx[k++] = -reach;
+    if (k == Dim) break;
+  }
+}
+
+// C and κ of the header comment.
+template <int Dim>
+void number_density_constants(double spacing, double a, double& C, double& kappa) {
+  double sum, gradient_sum;
+  lattice_kernel_sums<Dim>(spacing, a, sum, gradient_sum);
+  double cell = 1.0;
+  for (int k = 0; k < Dim; ++k) cell *= spacing;
+  C = cell * sum;
+  kappa = gradient_sum / sum;
+}
+
+}  // namespace mlsrk
