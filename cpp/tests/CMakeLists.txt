@@ -10,7 +10,7 @@ set(MLSRK_CPP_TESTS
   test_phase_field
 )
 foreach(name IN LISTS MLSRK_CPP_TESTS)
-  add_executable(${name} ${name}.cpp check.hpp)
+  add_executable(${name} ${name}.cpp check.hpp lattice.hpp)
   target_link_libraries(${name} PRIVATE mlsrk_core)
   add_test(NAME ${name} COMMAND ${name})
 endforeach()

@@ -7,39 +7,15 @@
 #include <vector>
 
 #include "check.hpp"
+#include "lattice.hpp"
 
 using namespace mlsrk;
 using mlsrk::test::ScopedContext;
 using mlsrk::test::format;
+using mlsrk::test::jittered_lattice;
+using mlsrk::test::ParticleSet;
 
 namespace {
-
-template <int Dim>
-struct ParticleSet {
-  std::vector<Vec<Dim>> x;
-  std::vector<double> V;
-};
-
-// Lattice of spacing dx with m points per axis, jittered by ±jitter·dx, volumes dx^Dim.
-template <int Dim>
-ParticleSet<Dim> jittered_lattice(int m, double dx, double jitter, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-jitter, jitter);
-  ParticleSet<Dim> s;
-  int total = 1;
-  for (int k = 0; k < Dim; ++k) total *= m;
-  for (int idx = 0; idx < total; ++idx) {
-    Vec<Dim> p;
-    int rest = idx;
-    for (int k = 0; k < Dim; ++k) {
-      p[k] = dx * ((rest % m) + u(rng));
-      rest /= m;
-    }
-    s.x.push_back(p);
-    s.V.push_back(std::pow(dx, Dim));
-  }
-  return s;
-}
 
 // b, ∂b at xq by correct_at over all particles (those outside the support have Φ = 0).
 template <int Dim>

@@ -5,10 +5,10 @@
 // where the uncorrected gradients miss I by O(ε).
 #include "mlsrk/pair_table.hpp"
 
-#include <random>
 #include <vector>
 
 #include "check.hpp"
+#include "lattice.hpp"
 
 using namespace mlsrk;
 using mlsrk::test::ScopedContext;
@@ -20,23 +20,10 @@ void check_table(double regularization, bool corrected) {
   ScopedContext ctx("dim " + std::to_string(Dim) + ", eps " + std::to_string(regularization) +
                     (corrected ? ", corrected" : ", raw"));
   const int m = Dim == 2 ? 12 : 6;
-  const double dx = 0.1, jitter = 0.25;
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-jitter, jitter);
-  std::vector<Vec<Dim>> x;
-  std::vector<double> V;
-  int total = 1;
-  for (int k = 0; k < Dim; ++k) total *= m;
-  for (int idx = 0; idx < total; ++idx) {
-    Vec<Dim> p;
-    int rest = idx;
-    for (int k = 0; k < Dim; ++k) {
-      p[k] = dx * ((rest % m) + u(rng));
-      rest /= m;
-    }
-    x.push_back(p);
-    V.push_back(std::pow(dx, Dim));
-  }
+  const double dx = 0.1;
+  const auto set = mlsrk::test::jittered_lattice<Dim>(m, dx, 0.25, 7);
+  const std::vector<Vec<Dim>>& x = set.x;
+  const std::vector<double>& V = set.V;
   const Index n = static_cast<Index>(x.size());
   PeriodicBox<Dim> box;
   box.lo = Vec<Dim>::Constant(-10.0);
