@@ -45,6 +45,10 @@ def test_solver_options_reach_the_simulation():
     sim = parse_scene(TINY + "\n[solver]\ndamping = 5.0\ncfl = 0.3\n").build()
     assert sim.params.damping == 5.0 and sim.params.cfl == 0.3
     assert sim.describe()["damping"] == 5.0
+    sim = parse_scene(TINY + '\n[solver]\nconservative = true\nfluid_pressure = "number_density"\n'
+                      'filter = 0.2\n').build()
+    assert sim.params.conservative and sim.params.number_density and sim.params.filter == 0.2
+    assert sim.describe()["fluid_pressure"] == "number_density" and sim.describe()["conservative"]
 
 
 def _err(tmp_path, text):
@@ -84,6 +88,10 @@ CASES = [
      "solver.blending", "blending"),
     ("negative damping", lambda s: s + "\n[solver]\ndamping = -1.0\n",
      "solver.damping", "expected >= 0"),
+    ("unknown fluid pressure", lambda s: s + '\n[solver]\nfluid_pressure = "sph"\n',
+     "solver.fluid_pressure", "number_density"),
+    ("conservative not a boolean", lambda s: s + "\n[solver]\nconservative = 1\n",
+     "solver.conservative", "conservative"),
     ("bad shape", lambda s: s.replace('shape = "sphere"', 'shape = "cone"'),
      "bodies[1].shape", "expected one of"),
     ("negative radius", lambda s: s.replace("radius = 0.08", "radius = -0.08"),

@@ -686,7 +686,7 @@ void Solver<Dim>::plasticity_pass(double dt) {
 
 template <int Dim>
 void Solver<Dim>::shifting_velocities(double dt) {
-  if (!shifting_on()) return;  // advection_pass reads shift_ only when on
+  if (!(params_.shifting > 0.0)) return;  // advection_pass reads shift_ only when on
   const Index n = p_.size();
   shift_.assign(static_cast<size_t>(n), Vec<Dim>::Zero());
   double u_max = 0.0;
@@ -697,10 +697,7 @@ void Solver<Dim>::shifting_velocities(double dt) {
   // per-step diffusion D = β a U Δt: a∇C is dimensionless (~ the relative nonuniformity),
   // so |u_s| ~ β U × nonuniformity. D is an explicit diffusion step and is capped at
   // 0.4 a² for stability (Taylor–Green, a = Δx: D = 0.58 a² ran, 1.16 a² diverged).
-  // The rest floor keeps shifting on in a fluid at rest, where U_max → 0 but the
-  // compressive mode of docs/design.md §5 grows from round-off.
-  const double D = std::min(std::max(params_.shifting * a * u_max * dt, params_.shifting_rest * a * a),
-                            0.4 * a * a);
+  const double D = std::min(params_.shifting * a * u_max * dt, 0.4 * a * a);
   const double scale = dt > 0.0 ? D / dt / pow_d<Dim>(a) * inv_a : 0.0;
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
@@ -797,7 +794,7 @@ void Solver<Dim>::advection_pass(double dt) {
     const bool own = params_.conservative;
     Vec<Dim> uh = uh_[i];
     Vec<Dim> move = own ? p_.u[i] : uh;
-    if (shifting_on()) {
+    if (params_.shifting > 0.0) {
       // The shifted particle lands δx = u_s Δt away from the material point it followed:
       // first-order correction of the velocities it carries, u += L δx (Lind et al. 2012).
       const Vec<Dim> du = p_.L[i] * (shift_[i] * dt);

@@ -24,7 +24,6 @@ parentheses)::
     gravity = [0, -9.81]         # m/s² (default −9.81 along the last axis)
     kernel_scale, regularization, guard, blending, cfl, dt_max, mass_floor,
     contact_distance, reorder_interval, damping, filter, fluid_pressure ("galerkin" or "number_density"),
-    shifting_rest,
     conservative (true/false)
 
     [materials.water]            # one table per material; the name is yours
@@ -403,8 +402,7 @@ def parse_scene(text: str, file: str = "<scene>") -> Scene:
                               ("guard", 0.0, False), ("blending", 0.0, False),
                               ("cfl", 0.0, True), ("dt_max", 0.0, True),
                               ("mass_floor", 0.0, True), ("contact_distance", 0.0, False),
-                              ("damping", 0.0, False), ("filter", 0.0, False),
-                              ("shifting_rest", 0.0, False)):
+                              ("damping", 0.0, False), ("filter", 0.0, False)):
             if sol.has(k):
                 solver[k] = sol.number(k, lo=lo_, lo_open=open_)
         if sol.has("fluid_pressure"):

@@ -98,8 +98,7 @@ class Simulation:
     keeps shear flows with stagnation points (Taylor–Green) from clustering particles into
     lines; gated off near free surfaces (one-sided neighborhoods; the 2D dam break keeps
     its front error with β = 8); the per-step diffusion β a U_max Δt is capped at 0.4 a²
-    (stability), so large β saturates. shifting_rest: rest floor of that per-step
-    diffusion in units of a² (0 to 0.4, 0: none; experimental, docs/design.md §5).
+    (stability), so large β saturates.
     threads: OpenMP threads (default: all cores).
     phase_field: an mlsrk.PhaseField to evolve the concentrations by Cahn–Hilliard (None:
     concentrations stay as prescribed); see also set_phase_field.
@@ -112,7 +111,7 @@ class Simulation:
                  dt_max: float = 1e-2, walls: str | None = "separate", wall_friction: float = 0.0,
                  mass_floor: float = 0.5, contact_distance: float = 0.5,
                  conservative: bool = False,
-                 reorder_interval: int = 50, shifting: float = 0.0, shifting_rest: float = 0.0, damping: float = 0.0,
+                 reorder_interval: int = 50, shifting: float = 0.0, damping: float = 0.0,
                  threads: int | None = None, phase_field: PhaseField | None = None):
         if isinstance(dim, (bool, np.bool_)) or dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim!r}")
@@ -144,7 +143,6 @@ class Simulation:
         p.contact_distance = _validate.positive("contact_distance", contact_distance, allow_zero=True)
         p.reorder_interval = _validate.integer("reorder_interval", reorder_interval, lo=0)
         p.shifting = _validate.in_range("shifting", shifting, 0.0, 100.0)
-        p.shifting_rest = _validate.in_range("shifting_rest", shifting_rest, 0.0, 0.4)
         p.damping = _validate.positive("damping", damping, allow_zero=True)
         self.params = p
 
@@ -858,7 +856,7 @@ class Simulation:
             "kernel_scale": self.params.kernel_scale, "regularization": self.params.regularization,
             "blending": self.params.blending, "conservative": self.params.conservative,
             "filter": self.params.filter, "fluid_pressure": self.fluid_pressure,
-            "shifting_rest": self.params.shifting_rest, "mass_floor": self.params.mass_floor,
+            "mass_floor": self.params.mass_floor,
             "guard": self.params.guard, "contact_distance": self.params.contact_distance,
             "reorder_interval": self.params.reorder_interval,
             "cfl": self.params.cfl, "dt_max": self.params.dt_max,

@@ -58,8 +58,6 @@ struct SolverParams {
   // toward a uniform distribution (per-step β a U_max Δt capped at 0.4 a² for stability).
   // β = 0 (default) is off, the talk's scheme.
   double shifting = 0.0;
-  // Rest floor of the per-step shifting diffusion, in units of a² (0: none).
-  double shifting_rest = 0.0;
   // Mass-proportional velocity damping rate c (1/s): du/dt = f/m + g − c u, integrated
   // implicitly, u ← (u + (f/m + g) Δt) / (1 + c Δt), so any c is stable. For quasi-static
   // problems (dynamic relaxation: settling a pile, a preload) it takes the kinetic energy
@@ -176,7 +174,6 @@ class Solver {
   void advection_pass(double dt);
   void shifting_velocities(double dt);  // u_s into shift_ (zero unless params_.shifting > 0)
   void check_pass();
-  bool shifting_on() const { return params_.shifting > 0.0 || params_.shifting_rest > 0.0; }
   void check_dt(double dt) const;  // throws DivergenceError when Δt collapses
   // Throws DivergenceError naming the step and up to 10 particles for which bad(i) holds
   // ("<what> diverged at step …: k particle(s) with <state>, ids … . <advice>").

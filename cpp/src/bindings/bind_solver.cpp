@@ -245,7 +245,6 @@ void bind_solver(py::module_& m) {
       .def_readwrite("mass_floor", &SolverParams::mass_floor)
       .def_readwrite("conservative", &SolverParams::conservative)
       .def_readwrite("filter", &SolverParams::filter)
-      .def_readwrite("shifting_rest", &SolverParams::shifting_rest)
       .def_readwrite("number_density", &SolverParams::number_density)
       .def_readwrite("contact_distance", &SolverParams::contact_distance)
       .def_readwrite("reorder_interval", &SolverParams::reorder_interval)
