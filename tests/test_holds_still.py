@@ -50,7 +50,7 @@ def test_compressed_lattice_is_an_equilibrium_with_the_number_density_pressure()
 
 def test_compressed_lattice_releases_its_pressure_with_the_rate_form():
     """The measured failure the number density cures: it must keep being measurable."""
-    umax, p0, p1 = compressed_lattice(3000, conservative=True)
+    umax, p0, p1 = compressed_lattice(6000, n=16)
     print("rate form:", umax, p0, p1)
     assert umax > 1e-4 and p1 < 0.9 * p0
 

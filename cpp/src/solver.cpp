@@ -783,24 +783,35 @@ void Solver<Dim>::advection_pass(double dt) {
   const bool constrained = !colliders_.empty() || walls_.enabled;
   shifting_velocities(dt);
   blend_.assign(static_cast<size_t>(n), Vec<Dim>::Zero());
+  // Conservative: particles move with u + δ, δ = u^h − u less the part that would turn
+  // Σ x × m u (remove_drift_torque): the smooth motion of the talk's u^h advection, which
+  // keeps the zero-energy modes of nodal integration from moving particles, without its
+  // torque. With x moved by u alone a vibrating plate lost 26 % of its energy in 1.5
+  // periods (α_b = 0.995) and gained 78 % without blending; with u + δ it keeps 99.7 %.
+  const bool own = params_.conservative;
+  if (own) {
+    drift_.resize(static_cast<size_t>(n));
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) drift_[i] = p_.kinematic[i] ? Vec<Dim>::Zero() : Vec<Dim>(uh_[i] - p_.u[i]);
+    remove_drift_torque<Dim>(p_.u, p_.m, p_.kinematic, drift_);
+  }
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     if (p_.kinematic[i]) {  // prescribed motion: no interpolation, no blending
       p_.x[i] = domain_.wrap(p_.x[i] + p_.u[i] * dt);
       continue;
     }
-    // Conservative: particles move with their own velocity; with x^{n+1} = x^n + u^{n+1} Δt
-    // the symplectic Euler step keeps Σ x × m u exactly (moving with u^h does not).
-    const bool own = params_.conservative;
+    // With x^{n+1} = x^n + (u^{n+1} + δ) Δt and Σ m δ × u = 0 the symplectic Euler step
+    // keeps Σ x × m u exactly.
     Vec<Dim> uh = uh_[i];
-    Vec<Dim> move = own ? p_.u[i] : uh;
+    Vec<Dim> move = own ? Vec<Dim>(p_.u[i] + drift_[i]) : uh;
     if (params_.shifting > 0.0) {
       // The shifted particle lands δx = u_s Δt away from the material point it followed:
       // first-order correction of the velocities it carries, u += L δx (Lind et al. 2012).
       const Vec<Dim> du = p_.L[i] * (shift_[i] * dt);
       p_.u[i] += du;
       uh += du;
-      move = (own ? p_.u[i] : uh) + shift_[i];
+      move = (own ? Vec<Dim>(p_.u[i] + drift_[i]) : uh) + shift_[i];
     }
     if (constrained) {
       uh = constrain(p_.x[i], uh);

@@ -71,3 +71,44 @@ void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<doubl
 }
 
 }  // namespace mlsrk
+
+namespace mlsrk {
+
+// Makes a drift of the positions torque-free: particles that move with u_i + δ_i instead
+// of u_i change Σ x × m u at the rate Σ m δ × u. Subtracting b × u_i from every δ_i (in 2D
+// λ R u_i, R the quarter turn), with b the least-squares solution of
+// Σ m (b × u_i) × u_i = −K b = −Σ m δ_i × u_i, K = Σ m (|u|² I − u uᵀ), makes that rate
+// zero. The drift does not touch the velocities, so Σ m u is not affected. Serial sums in
+// storage order.
+template <int Dim>
+void remove_drift_torque(const std::vector<Vec<Dim>>& u, const std::vector<double>& m,
+                         const std::vector<std::uint8_t>& kinematic, std::vector<Vec<Dim>>& drift) {
+  const size_t n = u.size();
+  if constexpr (Dim == 2) {
+    double torque = 0.0, k = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      if (kinematic[i]) continue;
+      torque += m[i] * (drift[i][0] * u[i][1] - drift[i][1] * u[i][0]);
+      k += m[i] * u[i].squaredNorm();
+    }
+    if (!(k > 0.0)) return;
+    // (λ R u) × u = −λ |u|², R u = (−u_y, u_x)
+    const double lambda = -torque / k;
+    for (size_t i = 0; i < n; ++i)
+      if (!kinematic[i]) drift[i] -= lambda * Vec<2>(-u[i][1], u[i][0]);
+  } else {
+    Vec<3> torque = Vec<3>::Zero();
+    Mat<3> K = Mat<3>::Zero();
+    for (size_t i = 0; i < n; ++i) {
+      if (kinematic[i]) continue;
+      torque += m[i] * drift[i].cross(u[i]);
+      K += m[i] * (u[i].squaredNorm() * Mat<3>::Identity() - u[i] * u[i].transpose());
+    }
+    // Σ m (δ − b × u) × u = T − Σ m (b × u) × u = T + K b = 0
+    const Vec<3> b = K.completeOrthogonalDecomposition().solve(-torque);
+    for (size_t i = 0; i < n; ++i)
+      if (!kinematic[i]) drift[i] -= b.cross(u[i]);
+  }
+}
+
+}  // namespace mlsrk

@@ -218,7 +218,7 @@ class Solver {
   std::vector<int> contact_id_;
   std::vector<Vec<Dim>> contact_normal_, impulse_;
   std::vector<double> lumped_, pressure_, kernel_sum_, wpair_;  // wpair_: the pair pressure per work row
-  std::vector<Vec<Dim>> filtered_, blend_;
+  std::vector<Vec<Dim>> filtered_, blend_, drift_;
   PhaseFieldParams phase_params_;
   PhaseField<Dim> phase_;
 
