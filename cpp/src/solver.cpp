@@ -792,7 +792,14 @@ void Solver<Dim>::advection_pass(double dt) {
   if (own) {
     drift_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static)
-    for (Index i = 0; i < n; ++i) drift_[i] = p_.kinematic[i] ? Vec<Dim>::Zero() : Vec<Dim>(uh_[i] - p_.u[i]);
+    for (Index i = 0; i < n; ++i) {
+      // Fluids on the number-density pressure move with u: their energy is a function of
+      // the positions, so the drift would be work their pressure does not see (a resting
+      // column's pressure ended 2.2 % off hydrostatic with it, 0.50 % without).
+      const bool still = p_.kinematic[i] ||
+                         (params_.number_density && materials_[p_.material[i]].kind == MaterialKind::Fluid);
+      drift_[i] = still ? Vec<Dim>::Zero() : Vec<Dim>(uh_[i] - p_.u[i]);
+    }
     remove_drift_torque<Dim>(p_.u, p_.m, p_.kinematic, drift_);
   }
 #pragma omp parallel for schedule(static)
