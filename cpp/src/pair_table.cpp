@@ -44,23 +44,24 @@ void build_pair_table(const PeriodicBox<Dim>& box, double a, const Vec<Dim>* x, 
       }
     }
     // G ← A⁻ᵀ G makes Σ_j (x_j − x_q) ⊗ G_j = A A⁻¹ = I. A is I + O(ε) wherever the
-    // correction is healthy. Where it is not (det A ≤ 0.1: a pair or a line of particles,
-    // whose gradient is undetermined across; the guard then cuts that direction) the
-    // pseudo-inverse of A with singular values below 0.1 dropped is used: Σ (x_j − x_q) ⊗
-    // G_j becomes the orthogonal projector P onto the directions the neighbors span, which
-    // is symmetric, so an isotropic stress (a fluid's pressure) still exerts no net
-    // torque. (Left uncorrected, a spinning water drop shedding pairs of particles drifted
-    // its angular momentum by 2e-8 per step.) A lone point (A = 0) keeps G = 0.
+    // neighborhood is healthy (‖A − I‖ < 0.2: the plain inverse). Elsewhere (thin or
+    // stretched neighborhoods where the guard acts, pairs, lines) the gradient is not
+    // amplified: the pseudo-inverse of A keeps only singular values above 0.8, so that
+    // Σ (x_j − x_q) ⊗ G_j is the orthogonal projector P onto the well-spanned directions,
+    // symmetric, hence still torque-free for an isotropic stress. (Uncorrected, a spinning
+    // water drop shedding pairs drifted its angular momentum by 2e-8 per step; with the
+    // plain inverse wherever det A > 0.1, a block whose rest volume doubles blew up at
+    // step 15, its stretched neighborhoods' gradients amplified up to 10×.) A lone point
+    // (A = 0) keeps G = 0.
     if (!linear_gradient_correction) continue;
-    const double det = A.determinant();
     Mat<Dim> T;
-    if (det > 0.1) {
+    if ((A - Mat<Dim>::Identity()).norm() < 0.2) {
       T = A.inverse().transpose();
     } else {
       const Eigen::JacobiSVD<Mat<Dim>> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
       Vec<Dim> inv = Vec<Dim>::Zero();
       for (int k = 0; k < Dim; ++k)
-        if (svd.singularValues()[k] > 0.1) inv[k] = 1.0 / svd.singularValues()[k];
+        if (svd.singularValues()[k] > 0.8) inv[k] = 1.0 / svd.singularValues()[k];
       // (A⁺)ᵀ = U S⁺ Vᵀ
       T = svd.matrixU() * inv.asDiagonal() * svd.matrixV().transpose();
     }
