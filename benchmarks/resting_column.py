@@ -6,7 +6,7 @@ reports, as the issue asks: max speed / √(gH) over the last tenth, max displac
 from the start, and the pressure's relative L2 error against ρg(h_top − h) of the
 column as it stands at the end (h_top: its top particles' height + Δx/2).
 
-    python benchmarks/resting_column.py [--steps 100000] [--schemes talk,new] [--cases 2d20,2d40,3d10]
+    python benchmarks/resting_column.py [--steps 100000] [--schemes talk,default,number_density] [--cases 2d20,2d40,3d10]
 Prints one JSON record per run, writes benchmarks/out/resting_column.json.
 """
 import argparse, json, os, subprocess, sys, time
@@ -16,8 +16,9 @@ import numpy as np
 import mlsrk
 
 G = 9.81
-SCHEMES = {"talk": {"conservative": False}, "conservative": {"conservative": True},
-           "new": {"conservative": True, "fluid_pressure": "number_density"}}
+SCHEMES = {"talk": {"conservative": False},
+           "default": {},  # conservative, the rate-form (Galerkin) pressure
+           "number_density": {"fluid_pressure": "number_density"}}  # conservative
 
 
 def commit():
@@ -73,7 +74,7 @@ def run(dim, cells, steps, scheme):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=100000)
-    ap.add_argument("--schemes", default="talk,new")
+    ap.add_argument("--schemes", default="talk,number_density")
     ap.add_argument("--cases", default="2d20,2d40,3d10")
     ap.add_argument("--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "out"))
     args = ap.parse_args()

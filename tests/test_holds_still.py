@@ -1,9 +1,10 @@
-"""Holding still (issue 12 item 2, docs/design.md §5): with the fluid pressure from the
-number density (fluid_pressure="number_density", conservative=True) a compressed fluid
-lattice in a periodic box stays an equilibrium to round-off, where the talk's rate-form
-pressure grows round-off into a flow that releases the pressure; a resting water column
-keeps still (quick version of benchmarks/resting_column.py, which runs 1e5 steps); a
-free water drop keeps Σ m u and Σ x × m u to round-off."""
+"""Holding still (issue 12 item 2, docs/design.md §5): with the default fluid pressure, a
+share of which comes from the number density (fluid_pressure="number_density"), a
+compressed fluid lattice in a periodic box stays an equilibrium to round-off, where the
+talk's rate-form pressure (fluid_pressure="galerkin") grows round-off into a flow that
+releases the pressure; a resting water column keeps still (quick version of
+benchmarks/resting_column.py, which runs 1e5 steps); a free water drop keeps Σ m u and
+Σ x × m u to round-off."""
 import importlib.util
 import pathlib
 
@@ -17,7 +18,7 @@ _spec = importlib.util.spec_from_file_location("resting_column", _here / "restin
 resting_column = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(resting_column)
 
-NEW = {"conservative": True, "fluid_pressure": "number_density"}
+ND = {"fluid_pressure": "number_density"}  # the default, spelled out
 
 
 def compressed_lattice(steps, dim=2, n=12, squeeze=0.99, **kw):
@@ -31,8 +32,7 @@ def compressed_lattice(steps, dim=2, n=12, squeeze=0.99, **kw):
     g = (np.arange(n) + 0.5) * dx * squeeze
     pos = np.stack([a.ravel() for a in np.meshgrid(*([g] * dim), indexing="ij")], axis=1)
     sim.add_particles(pos, np.full(len(pos), dx ** dim), water)
-    if not sim.params.number_density:  # the rate form carries J in F
-        sim.F[:] = squeeze * np.eye(dim)
+    sim.F[:] = squeeze * np.eye(dim)  # the state's J: both pressures start from it
     sim.step()
     p0 = float(np.mean(sim.pressure))
     for _ in range(steps):
@@ -41,7 +41,7 @@ def compressed_lattice(steps, dim=2, n=12, squeeze=0.99, **kw):
 
 
 def test_compressed_lattice_is_an_equilibrium_with_the_number_density_pressure():
-    umax, p0, p1 = compressed_lattice(3000, **NEW)
+    umax, p0, p1 = compressed_lattice(3000, **ND)
     print("number density:", umax, p0, p1)
     assert p0 > 0.01 * 1000.0 * 20.0 ** 2  # it is compressed: p ~ 2 % of K
     assert umax < 1e-12
@@ -50,26 +50,27 @@ def test_compressed_lattice_is_an_equilibrium_with_the_number_density_pressure()
 
 def test_compressed_lattice_releases_its_pressure_with_the_rate_form():
     """The measured failure the number density cures: it must keep being measurable."""
-    umax, p0, p1 = compressed_lattice(6000, n=16)
+    umax, p0, p1 = compressed_lattice(6000, n=16, fluid_pressure="galerkin")
     print("rate form:", umax, p0, p1)
     assert umax > 1e-4 and p1 < 0.9 * p0
 
 
 def test_resting_column_holds_still():
-    """10 × 20 particles, H = 0.4 m, 20 000 steps (5.7 s): max speed below 1e-3 √(gH)
-    over the last tenth (3e-5 measured, 5e-5 at 1e5 steps), no particle moved by 0.05 Δx
-    (6e-5 Δx measured), pressure within 1 % (L2) of ρg(h_top − h) (0.51 % measured)."""
-    r = resting_column.run(2, 20, 20000, "new")
+    """10 × 20 particles, H = 0.4 m, 20 000 steps (5.7 s), defaults. Measured: max speed
+    1.9e-5 √(gH) over the last tenth (5.5e-6 at 1e5 steps), 4.4e-5 Δx moved, pressure
+    within 0.51 % (L2) of ρg(h_top − h). With the talk's rate-form pressure the column
+    starts to churn after ~1e4 steps (1.7e-2 √(gH), 18 Δx at 1e5 steps)."""
+    r = resting_column.run(2, 20, 20000, "default")
     print(r)
-    assert r["error"] < 1e-3
-    assert r["max_displacement_over_dx"] < 0.05
-    assert r["pressure_L2_error_end"] < 0.01
+    assert r["error"] < 1e-4
+    assert r["max_displacement_over_dx"] < 1e-3
+    assert r["pressure_L2_error_end"] < 0.008
 
 
 def test_free_water_drop_keeps_momentum_and_angular_momentum():
     dx = 0.01
     water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * 20.0 ** 2)
-    sim = mlsrk.Simulation(dim=2, spacing=dx, gravity=[0.0, 0.0], walls=None, threads=1, **NEW)
+    sim = mlsrk.Simulation(dim=2, spacing=dx, gravity=[0.0, 0.0], walls=None, threads=1, **ND)
     sim.add(mlsrk.Sphere((0.0, 0.0), 0.08), water, jitter=0.1, seed=2)
     r = sim.positions - sim.positions.mean(axis=0)
     sim.velocities[:] = np.stack([-3.0 * r[:, 1] + 0.2, 3.0 * r[:, 0] - 0.1], axis=1)

@@ -67,10 +67,10 @@ def test_solver_options_reach_the_simulation():
     sim = parse_scene(TINY + "\n[solver]\ndamping = 5.0\ncfl = 0.3\n").build()
     assert sim.params.damping == 5.0 and sim.params.cfl == 0.3
     assert sim.describe()["damping"] == 5.0
-    sim = parse_scene(TINY + '\n[solver]\nconservative = true\nfluid_pressure = "number_density"\n'
-                      'filter = 0.2\n').build()
-    assert sim.params.conservative and sim.params.number_density and sim.params.filter == 0.2
-    assert sim.describe()["fluid_pressure"] == "number_density" and sim.describe()["conservative"]
+    sim = parse_scene(TINY + '\n[solver]\nconservative = false\nfluid_pressure = "galerkin"\n'
+                      'filter = 0.2\n').build()  # both away from their defaults
+    assert not sim.params.conservative and not sim.params.number_density and sim.params.filter == 0.2
+    assert sim.describe()["fluid_pressure"] == "galerkin" and not sim.describe()["conservative"]
 
 
 def _err(tmp_path, text):

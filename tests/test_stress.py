@@ -165,18 +165,13 @@ def test_lone_particle_far_away_or_thrown(dim, until):
     assert thrown["lone_speed"] == pytest.approx(1000.0, rel=1e-3)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "core bug (issue 7 item 4): a resting 2D water column does not stay at rest beyond "
-    "~1.2e4 steps. 5 x 10 particles (dx = 0.02, cfl 0.4, defaults): max speed 1.5e-4 m/s "
-    "up to step 10000, 8.4e-3 at 15000, 0.19 m/s at 20000, when the drift is 1.48 dx and "
-    "the column overturns (a top particle ends at the floor); 10 x 20 particles the same "
-    "from step ~12500; 20 x 40 drifts 37 dx in 1e5 steps. Finite, energy not gained, no "
-    "DivergenceError. Onset at step 7800 with blending = 1."))
 def test_resting_column_stays_at_rest_for_20000_steps():
-    """A 5 × 10 hydrostatic column (2.5 s of wall time) keeps every particle within
-    0.5 Δx of its start and its speeds below 1% of √(gH) for 20000 steps."""
+    """A 5 × 10 hydrostatic column (8 s simulated) for 20000 steps. With the talk's
+    rate-form pressure it overturned (0.19 m/s at step 20000, 1.48 Δx moved); with the
+    default number-density pressure: 7.6e-5 Δx moved, 1.6e-5 √(gH) over the last tenth
+    (measured). Bounds: 1e-3 Δx and 1e-4 √(gH)."""
     r = stress.run_rest("water", 5, 20000)
     show(r)
     assert r["finite"], r["failure"]
-    assert r["error"] < 0.5
-    assert r["max_speed_last_tenth"] < 1e-2 * r["speed_scale_sqrt_gH"]
+    assert r["error"] < 1e-3
+    assert r["max_speed_last_tenth"] < 1e-4 * r["speed_scale_sqrt_gH"]

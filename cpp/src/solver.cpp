@@ -10,6 +10,7 @@
 #include <chrono>
 #include <utility>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -303,6 +304,7 @@ void Solver<Dim>::volume_pass() {
       p_.V[i] = p_.V0[i] * (extended ? J * p_.Jp[i] : J);
       continue;
     }
+    const double J_state = J;  // the rate form's J, what F keeps (the blend's without it)
     if (params_.number_density) {
       // V_i = C / Σ_j W_ij over every neighbor (other materials and wall ghosts fill
       // space too): the fluid's J is a function of the configuration (number_density.hpp).
@@ -326,9 +328,19 @@ void Solver<Dim>::volume_pass() {
       }
       const double t = std::clamp((0.1 - first.norm() / sum) / 0.05, 0.0, 1.0);
       const double weight = t * t * (3.0 - 2.0 * t);
-      const double J_config = nd_C_ / sum / p_.V0[i];
-      J = weight >= 1.0 ? J_config : J * std::pow(J_config / J, weight);
-      nd_share_[i] = weight;
+      // The reference (number_density.hpp): where the pair forces do not act (weight 0,
+      // one-sided) it follows the state's J, and it is kept where they act fully.
+      const double raw = nd_C_ / sum / p_.V0[i];
+      double& ref = p_.nd_ref[i];
+      if (!(ref > 0.0)) ref = J / raw;
+      else if (weight < 1.0) ref = std::pow(ref, weight) * std::pow(J / raw, 1.0 - weight);
+      const double J_config = ref * raw;
+      // J = J_F^{1−s} J_config^s with s = θ w (number_density.hpp): the share s of the
+      // pressure acts through the pair forces, the rest through the Galerkin force, and F
+      // keeps the rate form's J_F (J_state) so that the two stay distinct.
+      const double share = kNumberDensityShare * weight;
+      J = J * std::pow(J_config / J, share);
+      nd_share_[i] = share;
     }
     if (mat.volume_relaxation > 0.0) {
       // Volume correction (DESIGN.md §2): V_i = V0_i / Σ_j V0_j W_ij, W = Φ/a^d (that is
@@ -361,8 +373,14 @@ void Solver<Dim>::volume_pass() {
     // its neighbors and keeps its rest volume.
     double Je = J / Jr;
     if (!mat.tension) Je = std::min(Je, 1.0);
-    // F̃ = (V_i / (V0_i J))^{1/d} F with F volumetric for fluids: F̃_e = J̃_e^{1/d} I.
-    p_.F[i] = root_d<Dim>(Je) * I;
+    if (params_.number_density) {
+      double Js = J_state / Jr;
+      if (!mat.tension) Js = std::min(Js, 1.0);
+      p_.F[i] = root_d<Dim>(Js) * I;
+    } else {
+      // F̃ = (V_i / (V0_i J))^{1/d} F with F volumetric for fluids: F̃_e = J̃_e^{1/d} I.
+      p_.F[i] = root_d<Dim>(Je) * I;
+    }
     p_.V[i] = p_.V0[i] * Je * Jr;
   }
   fill_ghosts_volume();
@@ -394,6 +412,15 @@ void Solver<Dim>::correction_pass() {
 }
 
 template <int Dim>
+Mat<Dim> Solver<Dim>::stress_F(Index i) const {
+  // A number-density fluid's pressure follows its volume V = V0 J J_r (the blend of the
+  // rate form kept in F with the configuration's J, volume_pass); F keeps the rate form.
+  if (!params_.number_density || materials_[p_.material[i]].kind != MaterialKind::Fluid) return p_.F[i];
+  const double Jr = (plastic_ || mixed_) ? p_.Jr[i] : 1.0;
+  return root_d<Dim>(p_.V[i] / (p_.V0[i] * Jr)) * Mat<Dim>::Identity();
+}
+
+template <int Dim>
 void Solver<Dim>::stress_pass() {
   PassTimer timer(timings_[kStress]);
   const Index n = p_.size();
@@ -404,13 +431,13 @@ void Solver<Dim>::stress_pass() {
     for (Index i = 0; i < n; ++i) {
       const MaterialParams& mat = materials_[p_.material[i]];
       const MaterialParams& par = mat.phases > 0 ? mix_params(mat, materials_, p_.c[i]) : mat;
-      p_.sigma[i] = cauchy_stress<Dim>(par, p_.F[i], p_.L[i], p_.Jp[i], p_.Jp[i] * p_.Jr[i]);
+      p_.sigma[i] = cauchy_stress<Dim>(par, stress_F(i), p_.L[i], p_.Jp[i], p_.Jp[i] * p_.Jr[i]);
       pressure_[i] = -p_.sigma[i].trace() / Dim;
     }
   } else {
 #pragma omp parallel for schedule(static) if (parallel_items(n))
     for (Index i = 0; i < n; ++i) {
-      p_.sigma[i] = cauchy_stress<Dim>(materials_[p_.material[i]], p_.F[i], p_.L[i]);
+      p_.sigma[i] = cauchy_stress<Dim>(materials_[p_.material[i]], stress_F(i), p_.L[i]);
       pressure_[i] = -p_.sigma[i].trace() / Dim;
     }
   }

@@ -44,7 +44,10 @@ FORMAT_VERSION = 1
 #: Per-particle solver arrays saved and restored (names of the core's views).
 STATE_FIELDS = ("positions", "velocities", "volumes", "rest_volumes", "masses", "F", "stress",
                 "velocity_gradient", "material", "kinematic", "ids", "plastic_J", "mixing_J",
-                "concentrations")
+                "concentrations", "density_reference")
+#: Fields a checkpoint written before they existed may lack: restored as 0, which the core
+#: reads as "set it from the state at the next step" (the number-density reference).
+OPTIONAL_FIELDS = ("density_reference",)
 
 
 def save_checkpoint(sim, path, meta: dict | None = None) -> str:
@@ -153,6 +156,9 @@ def load_checkpoint(sim, path) -> dict:
             g = f["particles"]
             for name in STATE_FIELDS:
                 view = getattr(s, name)
+                if name not in g and name in OPTIONAL_FIELDS:
+                    data[name] = np.zeros_like(view)
+                    continue
                 if name not in g:
                     raise CheckpointError(f"{path}: damaged checkpoint: particles/{name} is missing")
                 d = g[name][()]
@@ -198,7 +204,7 @@ def _check_state_arrays(path: str, d: dict, n_mat: int) -> None:
                               f"{str(example)[:80]})")
 
     for name in ("positions", "velocities", "F", "concentrations", "volumes", "plastic_J",
-                 "mixing_J", "stress", "velocity_gradient"):
+                 "mixing_J", "stress", "velocity_gradient", "density_reference"):
         a = d[name].reshape(len(d[name]), -1)
         ok = np.isfinite(a).all(axis=1)
         if not ok.all():

@@ -87,10 +87,12 @@ class Simulation:
     jittered body, against 3e-5 and 3e-2 with False, the talk's scheme).
     filter: pair velocity filter rate (≥ 0, 0 off): central impulses relax the part of
     the relative velocity of neighbors that the linear field does not reproduce at the
-    rate filter · c/a; conserves both momenta. fluid_pressure: "galerkin" (the talk's:
-    J from J̇ = J tr L, pressure through the Galerkin force) or "number_density" (J from
-    the configuration, V_i = C/Σ_j W_ij, pressure through central pair forces that are the
-    exact gradient of the stored energy; Hu & Adams 2006; docs/design.md §5).
+    rate filter · c/a; conserves both momenta. fluid_pressure: "number_density" (the
+    default: a fluid's J blends the rate form J̇ = J tr L with the configuration's
+    V_i = C/Σ_j W_ij, and a share 0.2 of its pressure acts through central pair forces, the
+    exact gradient of a stored energy (Hu & Adams 2006), so a resting column holds still;
+    docs/design.md §5.1) or "galerkin" (the talk's: J from the rate form alone, the whole
+    pressure through the Galerkin force; a resting column creeps after ~1e4 steps).
     contact_distance: wall contact within
     this many Δx (≥ 0). reorder_interval: steps between cell reorderings of storage
     (0 = never). shifting: particle-shifting coefficient β ≥ 0 for fluids (0: off):
@@ -108,7 +110,7 @@ class Simulation:
     def __init__(self, dim: int = 2, spacing: float = 0.01, domain=None, *, periodic=None,
                  gravity=None, kernel_scale: float = 1.0, regularization: float = 1e-3,
                  guard: float = 1e-3, blending: float = 0.98, filter: float = 0.0,
-                 fluid_pressure: str = "galerkin", cfl: float = 0.4,
+                 fluid_pressure: str = "number_density", cfl: float = 0.4,
                  dt_max: float = 1e-2, walls: str | None = "separate", wall_friction: float = 0.0,
                  mass_floor: float = 0.5, contact_distance: float = 0.5,
                  conservative: bool = True,

@@ -3,7 +3,7 @@
 // JCP 213): each fluid particle's volume is a function of the configuration,
 //   V_i = C / Σ_j W(|x_i − x_j|)   (C: V = Δx^d on the rest lattice),
 // J_i = V_i / V0_i sets its pressure by the equation of state, and the pressure force is
-// the exact gradient of the stored energy Σ_i V0_i ψ(J_i),
+// the exact gradient of the stored energy Σ_i V0_i ψ(J_i) (for its share θ, below),
 //   f_i = −Σ_j (p_i V_i² + p_j V_j²) W'(r_ij) e_ij / (κ C),   e_ij = (x_i − x_j)/r_ij,
 // while the Galerkin force carries the rest of the stress (viscous, deviatoric).
 //
@@ -21,6 +21,26 @@
 // values agree); dividing the force by κ = −Σ_j W'(r_j) r_j / (d Σ_j W(r_j)) makes it a
 // consistent pressure gradient, −V ∇p, with the bulk modulus K (a constant factor:
 // the force stays the gradient of Σ V0 ψ / κ).
+// The share: a fluid particle's J is J_F^{1−θ} J_config^θ (J_F the rate form's,
+// J̇ = J tr L, kept in F), θ = kNumberDensityShare of its pressure acts through these pair
+// forces and the rest through the Galerkin force. Any θ > 0 adds the configuration's
+// stiffness to the modes the rate form misses; the Galerkin force keeps the linear
+// consistency the pair forces lack on a distorted arrangement. Measured (docs/design.md
+// §5.1): θ = 1 holds a resting column but its pair-force error on the stretched
+// arrangement of a Taylor–Green vortex (32², c = 10 U) took L1 to 0.88; θ = 0.2 holds
+// the column (5.5e-6 √(gH) after 1e5 steps) and the compressed periodic lattice (1e-15 c
+// after 15 000 steps), with Taylor–Green L1 0.0275 (rate form alone 0.0195); θ = 0.1
+// let the lattice grow to 1.4e-4 c in 6000 steps.
+//
+// The reference: J_i = ref_i C / (V0_i Σ_j W_ij). ref_i is set at the first step to the
+// state's J over the configuration's, so a jittered set, an initial pressure field
+// (Taylor–Green) or the hydrostatic start begin in balance (a 0.45 Δx jitter started
+// still water at 7.6 √(gH) without it). Where the neighborhood is one-sided (its
+// one-sidedness weight w < 1, solver.cpp volume_pass) it follows the state, ref ← ref^w (J/J_raw)^{1−w},
+// so a particle that packs closely at a free surface (a dam-break toe pairs at 0.5 Δx)
+// joins the bulk in balance instead of being shot out (the 20-cell dam-break front
+// error against the peers' consensus: 0.083 without, 0.026 with). Where w = 1 it is kept:
+// there the energy is a function of the positions and the force its exact gradient.
 // A particle of another material next to a fluid one bounds it like a wall: the pair
 // uses the fluid particle's pressure for both.
 #include <cmath>
@@ -28,6 +48,9 @@
 #include "mlsrk/types.hpp"
 
 namespace mlsrk {
+
+// θ of the header comment.
+inline constexpr double kNumberDensityShare = 0.2;
 
 // Wendland C2 W(q) = (1 − q/2)⁴ (1 + 2q), q = r/a < 2 (unnormalized: C absorbs it).
 inline double radial_kernel(double r, double inv_a) {

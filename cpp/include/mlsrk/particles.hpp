@@ -22,6 +22,7 @@ struct ParticleData {
   std::vector<double> Jp;        // det F_p, plastic volume ratio (1 for elastic materials)
   std::vector<double> Jr;        // det F_r = ρ⁰_rest/ρ_rest(c), mixing volume ratio (1 unmixed)
   std::vector<Concentration> c;  // phase concentrations, Σ c = 1 (e_0 when unmixed)
+  std::vector<double> nd_ref;    // number-density reference J/J_config (0: not yet set; number_density.hpp)
   std::vector<Mat<Dim>> sigma;   // Cauchy stress of the last step
   std::vector<Mat<Dim>> L;       // velocity gradient ∂u_α/∂x_β of the last step
   std::vector<std::int32_t> material;
@@ -43,6 +44,7 @@ struct ParticleData {
     Jp.push_back(1.0);
     Jr.push_back(1.0);
     c.push_back(ci);
+    nd_ref.push_back(0.0);
     sigma.push_back(Mat<Dim>::Zero());
     L.push_back(Mat<Dim>::Zero());
     material.push_back(mat);
@@ -60,6 +62,7 @@ struct ParticleData {
     permute_field(Jp, order);
     permute_field(Jr, order);
     permute_field(c, order);
+    permute_field(nd_ref, order);
     permute_field(sigma, order);
     permute_field(L, order);
     permute_field(material, order);

@@ -43,9 +43,10 @@ struct SolverParams {
   // Σ m u and Σ x × m u exactly. It is the damping half of hourglass control
   // (Ganzenmüller 2015, CMAME 286) for the zero-energy modes of nodal integration. 0: off.
   double filter = 0.0;
-  // Fluid pressure from the number density through central pair forces (number_density.hpp);
-  // false: from J̇ = J tr L through the Galerkin force (the talk's).
-  bool number_density = false;
+  // Fluid pressure: a share from the number density through central pair forces, the rest
+  // from J̇ = J tr L through the Galerkin force (number_density.hpp); false: all from the
+  // rate form (the talk's).
+  bool number_density = true;
   double cfl = 0.4;               // Δt ≤ cfl Δx / (c + |u|)
   double dt_max = 1e-2;           // user maximum Δt (s)
   double mass_floor = 0.5;        // lumped mass ≥ mass_floor · m_i (talk's scheme only)
@@ -203,6 +204,7 @@ class Solver {
   std::vector<Vec<Dim>> wx_, wu_;
   std::vector<double> wV_, wV0_, wm_;
   std::vector<Mat<Dim>> wsigma_;
+  Mat<Dim> stress_F(Index i) const;  // the F whose stress a particle carries
   void fill_ghosts_volume();
   void fill_ghosts_velocity();
 

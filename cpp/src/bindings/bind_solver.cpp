@@ -146,6 +146,7 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def_property_readonly("velocity_gradient", [](py::object self) { return view_of<double>(self.cast<S&>().particles().L, self); })
       .def_property_readonly("plastic_J", [](py::object self) { return scalar_view(self.cast<S&>().particles().Jp, self); })
       .def_property_readonly("mixing_J", [](py::object self) { return scalar_view(self.cast<S&>().particles().Jr, self); })
+      .def_property_readonly("density_reference", [](py::object self) { return scalar_view(self.cast<S&>().particles().nd_ref, self); })
       .def_property_readonly("concentrations", [](py::object self) { return view_of<double>(self.cast<S&>().particles().c, self); })
       .def_property_readonly("volumes", [](py::object self) { return scalar_view(self.cast<S&>().particles().V, self); })
       .def_property_readonly("rest_volumes", [](py::object self) { return scalar_view(self.cast<S&>().particles().V0, self); })
