@@ -5,7 +5,8 @@ Public surface: Simulation; materials Fluid, NeoHookean, Snow, Sand, VonMises, M
 PhaseField (Cahn–Hilliard evolution of the concentrations);
 shapes Box, Sphere, Cylinder, Mesh and sample(); colliders Plane (and the shapes);
 load_scene() for TOML scene files and the built-in `scenes`; read_results() (iterable
-Frames with units), show() for notebooks; shape_functions(); threads."""
+Frames with units), show() for notebooks; shape_functions(); threads; sweep() runs
+parameter sweeps on Dask.distributed (pip install "mlsrk[sweep]"; Dask loads only then)."""
 
 from . import _openmp_env
 
@@ -27,6 +28,7 @@ from .mesh import Mesh
 from .scene_file import SceneError, load_scene
 from .simulation import ParticleGroup, RunSummary, Simulation
 from . import scenes
+from .sweeps import SweepError, SweepKeyError, sweep, sweep_keys
 
 __version__ = "0.1.0"
 
@@ -47,6 +49,6 @@ __all__ = [
     "Fluid", "NeoHookean", "Snow", "Sand", "VonMises", "Mixture", "PhaseField",
     "Box", "Sphere", "Cylinder", "Union", "Intersection", "Difference", "Plane", "Mesh", "sample",
     "FrameWriter", "read_results", "Frame", "FieldInfo", "show", "load_scene", "SceneError",
-    "scenes",
+    "scenes", "sweep", "sweep_keys", "SweepError", "SweepKeyError",
     "ShapeFunctions", "shape_functions", "set_num_threads", "get_num_threads",
 ]

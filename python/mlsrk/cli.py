@@ -1,4 +1,4 @@
-"""Command line: `mlsrk run | scenes | render | info | export` (also `python -m mlsrk`).
+"""Command line: `mlsrk run | scenes | render | info | export | sweep` (also `python -m mlsrk`).
 
 `mlsrk run` without arguments runs the built-in default scene and writes, into
 ./mlsrk_out, the results (default.vtkhdf: opens in ParaView and pyvista), a checkpoint and a
@@ -24,6 +24,8 @@ EPILOG = """examples:
   mlsrk info mlsrk_out/default.vtkhdf
   mlsrk export mlsrk_out/default.vtkhdf --ply ply_frames/
   mlsrk export mlsrk_out/dam_break_3d.vtkhdf --surface meshes/   (splashsurf, 3D)
+  mlsrk sweep sand_column_collapse --set solver.cfl=0.2,0.4 --set materials.sand.friction_angle=25,35
+                                         4 runs on a local Dask cluster -> mlsrk_sweep/sweep.csv
 """
 
 
@@ -396,6 +398,9 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--ascii", action="store_true", help="ASCII PLY (default: binary)")
     ex.add_argument("--every", type=_positive(int), default=1, help="export every N-th frame")
     ex.set_defaults(func=_cmd_export)
+
+    from .sweeps import add_parser as add_sweep_parser  # `mlsrk sweep` lives in sweeps.py
+    add_sweep_parser(sub, _positive(float), _positive(int))
     return parser
 
 
