@@ -426,10 +426,12 @@ def run_task(spec: dict) -> dict:
     """One run of a sweep (what each Dask task calls): writes OUT/FOLDER/scene.toml,
     NAME.vtkhdf and summary.json and returns the row. Never raises for a failed run: the
     row has status "failed" and the error."""
+    from .output import read_results
     from .scene_file import parse_scene
 
     t_task = _time.perf_counter()
     folder = os.path.join(spec["output"], spec["folder"])
+    results = os.path.join(folder, f"{spec['name']}.vtkhdf")
     row = {"index": spec["index"], **spec["params"], "status": "ok", "error": "",
            "results": os.path.join(spec["folder"], f"{spec['name']}.vtkhdf")}
     sim = None
@@ -444,17 +446,20 @@ def run_task(spec: dict) -> dict:
         until = scene.end_time if spec["until"] is None else spec["until"]
         fps = scene.output.get("fps", 30.0) if spec["fps"] is None else spec["fps"]
         fields = scene.output.get("fields")
-        t0 = _time.perf_counter()
+        t0, time0 = _time.perf_counter(), sim.time
         try:
-            summary = sim.run(until, fps=fps, output=os.path.join(folder, f"{scene.name}.vtkhdf"),
-                              progress=False, fields=fields)
+            sim.run(until, fps=fps, output=results, progress=False, fields=fields)
         finally:
             row["wall_seconds"] = _time.perf_counter() - t0
-        row["frames"] = summary.frames
-        row["simulated_seconds"] = summary.simulated_seconds
+            row["simulated_seconds"] = sim.time - time0
     except Exception as e:  # noqa: BLE001 - every failure becomes the row's error
         row["status"] = "failed"
         row["error"] = f"{type(e).__name__}: {e}"
+    if os.path.isfile(results):  # frames written, also those before a failure
+        try:
+            row["frames"] = read_results(results).num_frames
+        except (OSError, ValueError, KeyError):
+            pass
     if sim is not None:
         row.update(_figures(sim))
         if row.get("wall_seconds"):
@@ -498,13 +503,14 @@ def _import_dask():
 def local_cluster(workers: int, threads: int):
     """A LocalCluster of `workers` processes, each running one task at a time with
     `threads` OpenMP threads (workers × threads ≤ cores: simulations do not oversubscribe
-    the cores), no dashboard (no port to collide with)."""
+    the cores); the scheduler's web server on a free port (not a fixed one that
+    another cluster on the machine may hold)."""
     from distributed import LocalCluster
 
     n = str(threads)
     env = {"OMP_NUM_THREADS": n, "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
     return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                        dashboard_address=None, env=env)
+                        dashboard_address=":0", env=env)
 
 
 def _default_workers(n_tasks: int, threads: int) -> int:
@@ -554,8 +560,8 @@ def sweep(scene, params: dict, *, client=None, output: str = "mlsrk_sweep",
     if metrics is not None and not callable(metrics):
         raise SweepError(f"metrics must be a callable(sim) -> dict, got {metrics!r}")
     file, name, tasks = _plan(scene, params)
-    output = os.path.abspath(check_out_dir(output))
     _import_dask()
+    output = os.path.abspath(check_out_dir(output))
     import pandas as pd
     from distributed import Client, as_completed
 
