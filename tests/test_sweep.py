@@ -77,7 +77,7 @@ def test_sweep_on_a_local_cluster(tmp_path):
         summary, sim = _direct_run(scene_toml)
         assert row["steps"] == summary.steps, row
         assert row["kinetic_energy"] == sim.kinetic_energy(), row  # bit for bit, 1 thread
-        assert row["simulated_seconds"] == pytest.approx(UNTIL, abs=1e-12)
+        assert row["time"] == pytest.approx(UNTIL, abs=1e-12) and row["time"] == sim.time
         assert row["particles"] == sim.num_particles == 33
     steps = table.set_index("solver.cfl")["steps"]
     assert 1.6 < steps[0.25] / steps[0.5] < 2.4  # Δt ∝ cfl

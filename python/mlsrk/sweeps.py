@@ -33,6 +33,7 @@ import json
 import math
 import os
 import re
+import socket
 import time as _time
 
 __all__ = ["sweep", "sweep_keys", "SweepError", "SweepKeyError", "parse_values", "CSV_NAME"]
@@ -429,7 +430,7 @@ def run_task(spec: dict) -> dict:
     from .output import read_results
     from .scene_file import parse_scene
 
-    t_task = _time.perf_counter()
+    t_task, started = _time.perf_counter(), _time.time()
     folder = os.path.join(spec["output"], spec["folder"])
     results = os.path.join(folder, f"{spec['name']}.vtkhdf")
     row = {"index": spec["index"], **spec["params"], "status": "ok", "error": "",
@@ -446,12 +447,11 @@ def run_task(spec: dict) -> dict:
         until = scene.end_time if spec["until"] is None else spec["until"]
         fps = scene.output.get("fps", 30.0) if spec["fps"] is None else spec["fps"]
         fields = scene.output.get("fields")
-        t0, time0 = _time.perf_counter(), sim.time
+        t0 = _time.perf_counter()
         try:
             sim.run(until, fps=fps, output=results, progress=False, fields=fields)
         finally:
             row["wall_seconds"] = _time.perf_counter() - t0
-            row["simulated_seconds"] = sim.time - time0
     except Exception as e:  # noqa: BLE001 - every failure becomes the row's error
         row["status"] = "failed"
         row["error"] = f"{type(e).__name__}: {e}"
@@ -475,6 +475,8 @@ def run_task(spec: dict) -> dict:
                 row["error"] = f"metrics: {type(e).__name__}: {e}"
     row["threads"] = int(sim.threads) if sim is not None else spec["threads"]
     row["task_seconds"] = _time.perf_counter() - t_task
+    row["started"] = started
+    row["worker"] = f"{socket.gethostname()}/{os.getpid()}"
     try:
         with open(os.path.join(folder, "summary.json"), "w", encoding="utf-8") as f:
             json.dump(row, f, indent=1, default=str)
@@ -536,12 +538,15 @@ def sweep(scene, params: dict, *, client=None, output: str = "mlsrk_sweep",
     worker at the end of each successful run. log: optional callable(str), told of each
     finished run.
 
-    Columns: index, the keys, status ("ok"/"failed"), error, particles, steps, frames,
-    time (s reached), simulated_seconds, wall_seconds (the run), steps_per_second,
+    Columns: index, the keys, status ("ok"/"failed"), error, particles, steps, frames
+    (written to the results file), time (s, reached: the end time, or where a failed run
+    stopped), wall_seconds (the run), steps_per_second,
     build_seconds, task_seconds (all the task's work), last_dt (s), kinetic_energy (J,
     final), max_speed (m/s, final), x_min..z_max (m, the particles' final bounding box),
-    threads, results (the results file, relative to output), the metrics' columns.
-    DataFrame.attrs holds output, csv and the sweep's wall seconds.
+    the metrics' columns, threads, worker (host/pid), started (UNIX time), results (the
+    results file, relative to output).
+    DataFrame.attrs holds output, csv, setup_seconds (starting or reaching the cluster),
+    ready_at (UNIX time it was ready) and wall_seconds (the whole sweep).
 
     Raises SweepKeyError (an unknown key), SweepError or SceneError (a value or scene the
     scene file rejects) before any task starts. On a LocalCluster, call this under
@@ -575,7 +580,7 @@ def sweep(scene, params: dict, *, client=None, output: str = "mlsrk_sweep",
     elif not isinstance(client, Client):
         raise SweepError(f"client must be a distributed.Client, a scheduler address or None, "
                          f"got {type(client).__name__}")
-    t_ready = _time.perf_counter()
+    t_ready, ready_at = _time.perf_counter(), _time.time()
     os.makedirs(output, exist_ok=True)
     rows = {}
     try:
@@ -599,7 +604,8 @@ def sweep(scene, params: dict, *, client=None, output: str = "mlsrk_sweep",
                 p = ", ".join(f"{k}={_fmt(v)}" for k, v in t["params"].items())
                 what = (f"{row.get('steps', 0)} steps in {row.get('wall_seconds', 0):.2f} s"
                         if row["status"] == "ok" else row["error"])
-                log(f"mlsrk: sweep run {len(rows)}/{len(tasks)} [{p}] {row['status']}: {what}")
+                log(f"mlsrk: sweep [{len(rows)}/{len(tasks)} done] run {t['index']} ({p}) "
+                    f"{row['status']}: {what}")
     except BaseException:
         client.cancel(list(futures))
         raise
@@ -609,16 +615,17 @@ def sweep(scene, params: dict, *, client=None, output: str = "mlsrk_sweep",
         if own_cluster is not None:
             own_cluster.close()
     columns = ["index", *params, "status", "error", "particles", "steps", "frames", "time",
-               "simulated_seconds", "wall_seconds", "steps_per_second", "build_seconds",
+               "wall_seconds", "steps_per_second", "build_seconds",
                "task_seconds", "last_dt", "kinetic_energy", "max_speed"]
     table = pd.DataFrame([rows[i] for i in sorted(rows)])
-    extra = [c for c in table.columns if c not in columns and c not in ("threads", "results")]
+    last = ["threads", "worker", "started", "results"]
+    extra = [c for c in table.columns if c not in columns and c not in last]
     table = table.reindex(columns=[c for c in columns if c in table.columns or c in (
-        "status", "error")] + extra + ["threads", "results"])
+        "status", "error")] + extra + last)
     csv = os.path.join(output, CSV_NAME)
     table.to_csv(csv, index=False)
     table.attrs.update(output=output, csv=csv, scene=file, setup_seconds=t_ready - t_start,
-                       wall_seconds=_time.perf_counter() - t_start)
+                       ready_at=ready_at, wall_seconds=_time.perf_counter() - t_start)
     return table
 
 
@@ -718,8 +725,8 @@ def cmd_sweep(args) -> int:
         return error(str(e))
     import pandas as pd
 
-    shown = [c for c in table.columns if c not in ("error", "results", "threads",
-                                                   "build_seconds", "last_dt")]
+    shown = [c for c in table.columns if c not in ("error", "results", "threads", "worker",
+                                                   "started", "build_seconds", "last_dt")]
     with pd.option_context("display.width", 200, "display.max_columns", None,
                            "display.float_format", "{:.4g}".format):
         print(table[shown].to_string(index=False))
