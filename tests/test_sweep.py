@@ -242,3 +242,56 @@ def test_import_mlsrk_does_not_need_dask(tmp_path):
     assert r.returncode == 0, r.stderr
     assert 'pip install "mlsrk[sweep]"' in r.stdout
     assert not (tmp_path / "o").exists()
+
+
+@pytest.fixture
+def keep_threads():
+    n = mlsrk.get_num_threads()
+    yield
+    mlsrk.set_num_threads(n)
+
+
+def test_sweep_on_a_client_with_metrics(tmp_path, keep_threads):
+    """A Client of the caller's own is used and left open; metrics add columns."""
+    from distributed import Client, LocalCluster
+
+    def metrics(sim):
+        return {"momentum_y": float(sim.momentum()[1]), "n": sim.num_particles}
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=":0") as cluster, Client(cluster) as client:
+        table = mlsrk.sweep(tomllib.loads(TINY), {"output.fps": [10, 20]}, client=client,
+                            output=tmp_path / "o", until=UNTIL, metrics=metrics)
+        assert client.status == "running"
+    assert list(table["frames"]) == [2, 3]  # t = 0, 0.1 and t = 0, 0.05, 0.1
+    assert list(table["n"]) == list(table["particles"]) == [33, 33]
+    assert table.columns.get_loc("momentum_y") < table.columns.get_loc("results")
+
+
+def test_dead_worker_is_a_failed_row(tmp_path):
+    """A run that kills its worker process (here on purpose, as a crash would) gives a
+    failed row naming the lost worker; the other run still completes."""
+    import dask
+
+    def metrics(sim):
+        if sim.params.cfl > 0.45:
+            os._exit(3)
+        return {}
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        table = mlsrk.sweep(tomllib.loads(TINY), {"solver.cfl": [0.4, 0.5]}, workers=1,
+                            output=tmp_path / "o", until=UNTIL, metrics=metrics)
+    assert list(table["status"]) == ["ok", "failed"]
+    assert table["error"][1].startswith("KilledWorker"), table["error"][1]
+    assert table["solver.cfl"][1] == 0.5
+
+
+def test_mesh_files_become_absolute(tmp_path):
+    (tmp_path / "scene").mkdir()
+    scene = tmp_path / "scene" / "mesh.toml"
+    scene.write_text('dim = 3\nspacing = 0.1\nend_time = 0.1\n[materials.a]\ntype = "Fluid"\n'
+                     'density = 1000.0\nbulk_modulus = 1e5\n[[bodies]]\nmaterial = "a"\n'
+                     'shape = "mesh"\nfile = "bunny.obj"\n')
+    data, file = sweeps._scene_source(str(scene))
+    assert data["bodies"][0]["file"] == str(tmp_path / "scene" / "bunny.obj")
+    assert file == str(scene)

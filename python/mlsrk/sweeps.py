@@ -296,6 +296,7 @@ def _scene_source(scene):
     if isinstance(scene, dict):
         data = copy.deepcopy(scene)
         _absolute_mesh_paths(data, os.getcwd())
+        data.setdefault("name", "scene")  # (a file's stem otherwise: "<scene>" here)
         return data, "<scene>"
     if hasattr(scene, "text") and hasattr(scene, "file") and hasattr(scene, "build"):
         path, text = scene.file, scene.text  # a parsed scene_file.Scene
@@ -319,6 +320,8 @@ def _scene_source(scene):
         raise SceneError(path, "", f"not valid TOML: {e}") from None
     if not path.startswith("<"):
         _absolute_mesh_paths(data, os.path.dirname(os.path.abspath(path)))
+    # Each run's copy is OUT/FOLDER/scene.toml: keep the name the file's stem gave.
+    data.setdefault("name", os.path.splitext(os.path.basename(path))[0])
     return data, path
 
 
