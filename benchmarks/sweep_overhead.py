@@ -89,7 +89,8 @@ def main() -> None:
     assert steps == rec["steps"], (steps, rec["steps"])  # the same runs
     for k, v in rec.items():
         print(f"{k:28s} {v:.4g}" if isinstance(v, float) else f"{k:28s} {v}")
-    print(f"-> {write_json('sweep_overhead.json' if args.scene == 'tiny' else f'sweep_overhead_{os.path.basename(args.scene)}.json', [rec])}")
+    name = "sweep_overhead" + ("" if args.scene == "tiny" else f"_{os.path.basename(args.scene)}")
+    print(f"-> {write_json(name + '.json', [rec])}")
 
 
 if __name__ == "__main__":

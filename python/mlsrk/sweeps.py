@@ -36,7 +36,8 @@ import re
 import socket
 import time as _time
 
-__all__ = ["sweep", "sweep_keys", "SweepError", "SweepKeyError", "parse_values", "CSV_NAME"]
+__all__ = ["sweep", "sweep_keys", "SweepError", "SweepKeyError", "run_task", "local_cluster",
+           "parse_values", "toml_dumps", "CSV_NAME"]
 
 try:  # Python ≥ 3.11
     import tomllib as _toml
@@ -253,7 +254,8 @@ def _check_path(base: dict, tokens: list, key: str, file: str) -> None:
         if isinstance(nxt, int) and not _is_table_array(node):
             fail(f"{here} is not an array of tables")
         if isinstance(nxt, str) and not isinstance(node, dict):
-            fail(f"{here} is {'an array of tables; name one entry, e.g. ' + here + '[0]' if _is_table_array(node) else 'not a table'}")
+            fail(f"{here} is an array of tables; name one entry, e.g. {here}[0]"
+                 if _is_table_array(node) else f"{here} is not a table")
     if isinstance(tokens[-1], int):
         fail("a key ends with a name, not an index")
     if isinstance(node.get(tokens[-1]), dict) or _is_table_array(node.get(tokens[-1])):
@@ -677,7 +679,8 @@ def add_parser(sub, positive, positive_int) -> None:
                     "Exit code 1 when a run failed (its row says why).")
     p.add_argument("scene", help="built-in scene name or path to a .toml scene file")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=V1,V2",
-                   help="a key and its values (repeat for more keys), e.g. --set solver.cfl=0.2,0.4")
+                   help="a key and its values (repeat for more keys), e.g. "
+                        "--set solver.cfl=0.2,0.4")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="Dask scheduler address (tcp://host:8786); default: a LocalCluster")
     p.add_argument("--out", default="mlsrk_sweep", help="output folder (default mlsrk_sweep)")
@@ -736,6 +739,7 @@ def cmd_sweep(args) -> int:
     failed = table[table["status"] != "ok"]
     for _, r in failed.iterrows():
         print(f"mlsrk: run {r['index']} failed: {r['error']}")
-    print(f"mlsrk: {len(table)} runs ({len(failed)} failed) in {table.attrs['wall_seconds']:.1f} s; "
-          f"table {table.attrs['csv']}; runs in {table.attrs['output']}")
+    print(f"mlsrk: {len(table)} runs ({len(failed)} failed) in "
+          f"{table.attrs['wall_seconds']:.1f} s; table {table.attrs['csv']}; runs in "
+          f"{table.attrs['output']}")
     return 1 if len(failed) else 0
