@@ -384,7 +384,8 @@ def _plan(scene, params: dict):
         except SceneError as e:
             for key, tokens in zip(keys, paths):
                 if e.key == _key_text(tokens) and "unknown" in e.message:
-                    raise SweepKeyError(key, f"the scene file has no such key ({e.message})",
+                    said = e.message.split(" (allowed")[0]  # the list below replaces it
+                    raise SweepKeyError(key, f"the scene file has no such key ({said})",
                                         _allowed_keys(base, file)) from None
             raise SweepError(f"{what}: {e}") from None
 
