@@ -374,7 +374,9 @@ void Solver<Dim>::volume_pass() {
     double Je = J / Jr;
     if (!mat.tension) Je = std::min(Je, 1.0);
     if (params_.number_density) {
-      double Js = J_state / Jr;
+      // F keeps the rate form's J, drawn toward the blend by kRateFormRelaxation per step
+      // (number_density.hpp).
+      double Js = J_state * std::pow(J / J_state, kRateFormRelaxation) / Jr;
       if (!mat.tension) Js = std::min(Js, 1.0);
       p_.F[i] = root_d<Dim>(Js) * I;
     } else {

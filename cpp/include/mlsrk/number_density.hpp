@@ -30,7 +30,13 @@
 // arrangement of a Taylor–Green vortex (32², c = 10 U) took L1 to 0.88; θ = 0.2 holds
 // the column (5.5e-6 √(gH) after 1e5 steps) and the compressed periodic lattice (1e-15 c
 // after 15 000 steps), with Taylor–Green L1 0.0275 (rate form alone 0.0195); θ = 0.1
-// let the lattice grow to 1.4e-4 c in 6000 steps.
+// let the lattice grow to 1.4e-4 c in 6000 steps, and a resting column moved 0.15 Δx in
+// 20 000 steps.
+// F's J_F is drawn toward the blend by a share r of their ratio per step,
+// J_F ← J_F (J/J_F)^r: with r = 0 the two drift apart in splashes (the 2D dam break had
+// 23 % of its fluid in lone particles at 2 s, the rate form alone 10 %), with r = 1 (F
+// keeps the blend) the configuration's arrangement error takes over in the vortex (L1
+// 0.26). r = 0.01: Taylor–Green L1 0.0294, lone particles 13 % at 1 s and 9 % at 2 s.
 //
 // The reference: J_i = ref_i C / (V0_i Σ_j W_ij). ref_i is set at the first step to the
 // state's J over the configuration's, so a jittered set, an initial pressure field
@@ -51,6 +57,8 @@ namespace mlsrk {
 
 // θ of the header comment.
 inline constexpr double kNumberDensityShare = 0.2;
+// r of the header comment (per step).
+inline constexpr double kRateFormRelaxation = 0.01;
 
 // Wendland C2 W(q) = (1 − q/2)⁴ (1 + 2q), q = r/a < 2 (unnormalized: C absorbs it).
 inline double radial_kernel(double r, double inv_a) {
