@@ -31,7 +31,7 @@ def compressed_lattice(steps, dim=2, n=12, squeeze=0.99, **kw):
     g = (np.arange(n) + 0.5) * dx * squeeze
     pos = np.stack([a.ravel() for a in np.meshgrid(*([g] * dim), indexing="ij")], axis=1)
     sim.add_particles(pos, np.full(len(pos), dx ** dim), water)
-    if not sim.params.number_density:  # the rate form carries J in F
+    if sim.params.fluid_pressure != "number_density":  # the rate form carries J in F
         sim.F[:] = squeeze * np.eye(dim)
     sim.step()
     p0 = float(np.mean(sim.pressure))

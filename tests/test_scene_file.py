@@ -69,7 +69,7 @@ def test_solver_options_reach_the_simulation():
     assert sim.describe()["damping"] == 5.0
     sim = parse_scene(TINY + '\n[solver]\nconservative = true\nfluid_pressure = "number_density"\n'
                       'filter = 0.2\n').build()
-    assert sim.params.conservative and sim.params.number_density and sim.params.filter == 0.2
+    assert sim.params.conservative and sim.params.fluid_pressure == "number_density" and sim.params.filter == 0.2
     assert sim.describe()["fluid_pressure"] == "number_density" and sim.describe()["conservative"]
 
 

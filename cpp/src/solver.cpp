@@ -47,6 +47,7 @@ template <int Dim>
 Solver<Dim>::Solver(const SolverParams& params, const PeriodicBox<Dim>& domain,
                     const Vec<Dim>& gravity)
     : params_(params), domain_(domain), gravity_(gravity) {
+  check_solver_params(params);
   walls_.box = domain;
   correction_params_.a = params.kernel_scale * params.spacing;
   correction_params_.regularization = params.regularization;

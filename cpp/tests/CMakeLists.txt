@@ -9,6 +9,7 @@ set(MLSRK_CPP_TESTS
   test_svd
   test_return_mapping
   test_phase_field
+  test_solver_params
 )
 foreach(name IN LISTS MLSRK_CPP_TESTS)
   add_executable(${name} ${name}.cpp check.hpp lattice.hpp)

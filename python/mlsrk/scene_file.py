@@ -20,11 +20,10 @@ parentheses)::
     wall_friction = 0.0          # Coulomb μ ≥ 0
     periodic = [false, false]    # per axis
 
-    [solver]                     # all optional, see mlsrk.Simulation
+    [solver]                     # all optional
     gravity = [0, -9.81]         # m/s² (default −9.81 along the last axis)
-    kernel_scale, regularization, guard, blending, cfl, dt_max, mass_floor,
-    contact_distance, reorder_interval, damping, filter,
-    fluid_pressure ("galerkin" or "number_density"), conservative (true/false)
+    blending = 0.98              # ... and every solver parameter of mlsrk.Simulation but
+                                 # spacing (docs/parameters.md: defaults, ranges, units)
 
     [materials.water]            # one table per material; the name is yours
     type = "Fluid"               # a material class of mlsrk by name: Fluid, NeoHookean,
@@ -170,7 +169,8 @@ class _Table:
             return default
         return self.data[k]
 
-    def number(self, k, default=_REQUIRED, *, lo=None, hi=None, lo_open=False, integer=False):
+    def number(self, k, default=_REQUIRED, *, lo=None, hi=None, lo_open=False, hi_open=False,
+               integer=False):
         v = self.raw(k, default)
         if v is default and k not in self.data:
             return v
@@ -181,8 +181,8 @@ class _Table:
             raise self.error(k, f"expected a finite number, got {v!r}")
         if lo is not None and (v <= lo if lo_open else v < lo):
             raise self.error(k, f"expected {'>' if lo_open else '>='} {lo}, got {v!r}")
-        if hi is not None and v > hi:
-            raise self.error(k, f"expected <= {hi}, got {v!r}")
+        if hi is not None and (v >= hi if hi_open else v > hi):
+            raise self.error(k, f"expected {'<' if hi_open else '<='} {hi}, got {v!r}")
         return v
 
     def boolean(self, k, default=_REQUIRED):
@@ -422,19 +422,19 @@ def parse_scene(text: str, file: str = "<scene>") -> Scene:
     if sol is not None:
         if sol.has("gravity"):
             solver["gravity"] = sol.vector("gravity", dim)
-        for k, lo_, open_ in (("kernel_scale", 0.0, True), ("regularization", 0.0, False),
-                              ("guard", 0.0, False), ("blending", 0.0, False),
-                              ("cfl", 0.0, True), ("dt_max", 0.0, True),
-                              ("mass_floor", 0.0, True), ("contact_distance", 0.0, False),
-                              ("damping", 0.0, False), ("filter", 0.0, False)):
-            if sol.has(k):
-                solver[k] = sol.number(k, lo=lo_, lo_open=open_)
-        if sol.has("fluid_pressure"):
-            solver["fluid_pressure"] = sol.string("fluid_pressure", choices=("galerkin", "number_density"))
-        if sol.has("conservative"):
-            solver["conservative"] = sol.boolean("conservative")
-        if sol.has("reorder_interval"):
-            solver["reorder_interval"] = sol.number("reorder_interval", integer=True, lo=0)
+        from .parameters import SOLVER_PARAMETERS
+        for k, row in SOLVER_PARAMETERS.items():
+            if k == "spacing" or not sol.has(k):
+                continue  # spacing is a top-level key (it scales with --resolution)
+            if row["kind"] == "bool":
+                solver[k] = sol.boolean(k)
+            elif row["kind"] == "choice":
+                solver[k] = sol.string(k, choices=tuple(row["choices"]))
+            else:
+                finite = math.isfinite(row["hi"])
+                solver[k] = sol.number(k, lo=row["lo"], lo_open=row["lo_open"],
+                                       hi=row["hi"] if finite else None, hi_open=row["hi_open"],
+                                       integer=row["kind"] == "int")
         sol.done()
         # The Simulation checks ranges (e.g. blending ≤ 1); report them with the key.
         from .simulation import Simulation

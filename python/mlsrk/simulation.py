@@ -10,15 +10,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core, _validate, colliders as _colliders, shapes as _shapes
-from . import materials as _materials
+from . import materials as _materials, parameters as _parameters
+from .parameters import SOLVER_PARAMETERS
 from .materials import PLASTIC, Fluid, Mixture, NeoHookean
 from .phase_field import PhaseField
 
 _MATERIAL_TYPES = (Fluid, NeoHookean, *PLASTIC, Mixture)
 
-#: Smallest kernel_scale a/Δx accepted: below 0.9 an elastic block on a jittered lattice
-#: (jitter 0.2) blows up within 0.4 s in 2D (measured for 0.55-0.85; 0.9 and above run).
-MIN_KERNEL_SCALE = 0.9
 #: advance()/run() refuse to start when reaching `until` would take more time steps than
 #: this at the current stable step (a time step collapsed by a mistyped parameter).
 MAX_STEPS = 10**8
@@ -70,81 +68,28 @@ class Simulation:
     colliders unless walls=None; without a domain the space is unbounded.
     periodic: d booleans, periodic axes of the domain (no walls there).
     gravity: d numbers (m/s²); default −9.81 along the last axis (y in 2D, z in 3D).
-    kernel_scale: a/Δx (> 0), support |x_i − x|_k < 2a. regularization: ε ≥ 0 of the
-    moment matrix. guard: conditioning guard (≥ 0). blending: α_b in [0, 1]
-    (u ← α_b u + (1 − α_b) u^h each step; 1: no blending; lower damps noise. With the
-    conservative default a μ(I) sand layer runs within 3.2 % of Bagnold's mean speed at
-    the default 0.98 and stays steady to 6 s, and 6 % slow with 1, where the sheared layer
-    breaks down after ~4 s as its particles pair up; with the talk's scheme the blending
-    acted as a numerical viscosity of order (1 − α_b) a²/Δt and the layer ran 21–30 %
-    slow at 0.98; benchmarks/sand_mu_i.py). cfl: Courant factor in (0, 1]. dt_max: largest
-    time step (s). walls: "separate", "slip", "sticky" or None. wall_friction: Coulomb
-    μ ≥ 0. mass_floor: lumped-mass guard in (0, 1] (talk's scheme only).
-    conservative: True (default) for the momentum-conserving scheme of docs/design.md §3
-    (particle mass, exact linear gradients, positions moved with u + δ, δ the torque-free
-    part of u^h − u, blending projected free of net momentum per connected component):
-    Σ m u and Σ x × m u are kept to round-off (1e-15 over 1000 steps of a tumbling
-    jittered body, against 3e-5 and 3e-2 with False, the talk's scheme).
-    filter: pair velocity filter rate (≥ 0, 0 off): central impulses relax the part of
-    the relative velocity of neighbors that the linear field does not reproduce at the
-    rate filter · c/a; conserves both momenta. fluid_pressure: "galerkin" (the talk's:
-    J from J̇ = J tr L, pressure through the Galerkin force) or "number_density" (J from
-    the configuration, V_i = C/Σ_j W_ij, pressure through central pair forces that are the
-    exact gradient of the stored energy; Hu & Adams 2006; docs/design.md §5).
-    contact_distance: wall contact within
-    this many Δx (≥ 0). reorder_interval: steps between cell reorderings of storage
-    (0 = never). shifting: particle-shifting coefficient β ≥ 0 for fluids (0: off):
-    particles also move with u_s = −β a U_max ∇C toward a uniform distribution (C the
-    kernel sum Σ_j V_j W_ij, U_max the largest particle speed; Lind et al. 2012), which
-    keeps shear flows with stagnation points (Taylor–Green) from clustering particles into
-    lines; gated off near free surfaces (one-sided neighborhoods; the 2D dam break keeps
-    its front error with β = 8); the per-step diffusion β a U_max Δt is capped at 0.4 a²
-    (stability), so large β saturates.
+    walls: "separate", "slip", "sticky" or None. wall_friction: Coulomb μ ≥ 0.
     threads: OpenMP threads (default: all cores).
     phase_field: an mlsrk.PhaseField to evolve the concentrations by Cahn–Hilliard (None:
     concentrations stay as prescribed); see also set_phase_field.
+
+    The solver parameters (keyword arguments, from the core's table, mlsrk.parameters):
     """
 
-    def __init__(self, dim: int = 2, spacing: float = 0.01, domain=None, *, periodic=None,
-                 gravity=None, kernel_scale: float = 1.0, regularization: float = 1e-3,
-                 guard: float = 1e-3, blending: float = 0.98, filter: float = 0.0,
-                 fluid_pressure: str = "galerkin", cfl: float = 0.4,
-                 dt_max: float = 1e-2, walls: str | None = "separate", wall_friction: float = 0.0,
-                 mass_floor: float = 0.5, contact_distance: float = 0.5,
-                 conservative: bool = True,
-                 reorder_interval: int = 50, shifting: float = 0.0, damping: float = 0.0,
-                 threads: int | None = None, phase_field: PhaseField | None = None):
+    def __init__(self, dim: int = 2, spacing: float = SOLVER_PARAMETERS["spacing"]["default"],
+                 domain=None, *, periodic=None, gravity=None, walls: str | None = "separate",
+                 wall_friction: float = 0.0, threads: int | None = None,
+                 phase_field: PhaseField | None = None, **solver):
         if isinstance(dim, (bool, np.bool_)) or dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim!r}")
         dim = int(dim)
         self.dim = dim
-        self.spacing = _validate.positive("spacing", spacing)
-        p = _core.SolverParams()
-        p.spacing = self.spacing
-        ks = _validate.number("kernel_scale", kernel_scale, f"in [{MIN_KERNEL_SCALE}, 4.0]")
-        if not MIN_KERNEL_SCALE <= ks <= 4.0:
-            raise ValueError(f"kernel_scale must be in [{MIN_KERNEL_SCALE}, 4.0], got "
-                             f"{kernel_scale!r} (below {MIN_KERNEL_SCALE} spacings the kernel "
-                             f"support holds too few neighbours: an elastic block blows up)")
-        p.kernel_scale = ks
-        p.regularization = _validate.positive("regularization", regularization, allow_zero=True)
-        p.guard = _validate.positive("guard", guard, allow_zero=True)
-        p.blending = _validate.in_range("blending", blending, 0.0, 1.0)
-        p.cfl = _validate.in_range("cfl", cfl, 0.0, 1.0, lo_open=True)
-        p.dt_max = _validate.positive("dt_max", dt_max)
-        p.mass_floor = _validate.in_range("mass_floor", mass_floor, 0.0, 1.0, lo_open=True)
-        if not isinstance(conservative, (bool, np.bool_)):
-            raise TypeError(f"conservative must be True or False, got {conservative!r}")
-        p.conservative = bool(conservative)
-        p.filter = _validate.in_range("filter", filter, 0.0, 10.0)
-        if fluid_pressure not in ("galerkin", "number_density"):
-            raise ValueError(f"fluid_pressure must be 'galerkin' or 'number_density', got {fluid_pressure!r}")
-        p.number_density = fluid_pressure == "number_density"
-        self.fluid_pressure = fluid_pressure
-        p.contact_distance = _validate.positive("contact_distance", contact_distance, allow_zero=True)
-        p.reorder_interval = _validate.integer("reorder_interval", reorder_interval, lo=0)
-        p.shifting = _validate.in_range("shifting", shifting, 0.0, 100.0)
-        p.damping = _validate.positive("damping", damping, allow_zero=True)
+        unknown = [k for k in solver if k not in SOLVER_PARAMETERS or k == "spacing"]
+        if unknown:
+            raise TypeError(f"Simulation() got an unexpected keyword argument {unknown[0]!r}")
+        p = _parameters.solver_params({"spacing": spacing, **solver})
+        self.spacing = p.spacing
+        self.fluid_pressure = p.fluid_pressure
         self.params = p
 
         if periodic is None:
@@ -566,7 +511,7 @@ class Simulation:
         gn = np.linalg.norm(g)
         if gn == 0:
             return
-        if self.params.number_density:
+        if self.params.fluid_pressure == "number_density":
             self._compress_hydrostatic(g, gn, group)
             return
         up = -g / gn
@@ -866,14 +811,7 @@ class Simulation:
         return {
             "dim": self.dim, "spacing": self.spacing, "domain": self.domain,
             "periodic": self.periodic, "gravity": self.gravity,
-            "kernel_scale": self.params.kernel_scale, "regularization": self.params.regularization,
-            "blending": self.params.blending, "conservative": self.params.conservative,
-            "filter": self.params.filter, "fluid_pressure": self.fluid_pressure,
-            "mass_floor": self.params.mass_floor,
-            "guard": self.params.guard, "contact_distance": self.params.contact_distance,
-            "reorder_interval": self.params.reorder_interval,
-            "cfl": self.params.cfl, "dt_max": self.params.dt_max,
-            "shifting": self.params.shifting, "damping": self.params.damping,
+            **_parameters.describe(self.params),
             "phase_field": None if self.phase_field is None else self.phase_field.describe(),
             "walls": self.walls, "materials": [m.describe() for m in self.materials],
             "colliders": [_colliders.describe(s, contact=c, friction=f, velocity=v, inside=i)
@@ -1079,6 +1017,23 @@ class Simulation:
 
     def gravitational_energy(self) -> float:
         return float(-np.sum(self.masses * (self.positions @ np.asarray(self.gravity))))
+
+
+def _signature():
+    """Simulation's signature with every solver parameter as a keyword argument."""
+    import inspect
+
+    sig = inspect.signature(Simulation.__init__)
+    params = [q for q in sig.parameters.values() if q.kind != q.VAR_KEYWORD]
+    params += [inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=row["default"])
+               for name, row in SOLVER_PARAMETERS.items() if name != "spacing"]
+    return sig.replace(parameters=params)
+
+
+Simulation.__init__.__signature__ = _signature()
+Simulation.__doc__ += "".join(
+    f"\n    {name}: {row['doc']} ({row['unit'] + ', ' if row['unit'] else ''}{row['range']}; "
+    f"default {row['default']!r})." for name, row in SOLVER_PARAMETERS.items() if name != "spacing")
 
 
 def _mixed_energy(m: Mixture, c, F, Jp, dim) -> float:

@@ -18,51 +18,10 @@
 #include "mlsrk/pair_table.hpp"
 #include "mlsrk/particles.hpp"
 #include "mlsrk/phase_field.hpp"
+#include "mlsrk/solver_params.hpp"
 #include "mlsrk/wall_ghosts.hpp"
 
 namespace mlsrk {
-
-struct SolverParams {
-  double spacing = 0.01;          // particle spacing Δx (m)
-  double kernel_scale = 1.0;      // a / Δx
-  double regularization = 1e-3;   // ε
-  double guard = 1e-3;            // conditioning guard, see CorrectionParams
-  // Conservative scheme (docs/design.md §3), the default: momentum update with the
-  // particle mass, gradients corrected to reproduce linear fields exactly (pair_table.hpp),
-  // positions moved with u + δ (δ the torque-free part of u^h − u), blending increments
-  // projected free of net momentum and angular momentum per connected component. Σ m u
-  // and Σ x × m u are then kept to round-off by every pass but gravity, walls, colliders
-  // and damping. false: the talk's scheme (lumped mass, positions moved with u^h).
-  bool conservative = true;
-  double blending = 0.98;         // α_b: u ← α_b u + (1 − α_b) u^h
-  // Velocity filter (docs/design.md §3): pairs of particles exchange central impulses that
-  // relax the part of their relative velocity the linear field does not reproduce,
-  // δu_ij = u_j − u_i − ½(L_i + L_j)(x_j − x_i), along x_j − x_i, at the rate
-  // filter · c / a (c the sound speed): an artificial viscosity that leaves every linear
-  // velocity field (translation, rotation, uniform strain rate) untouched and conserves
-  // Σ m u and Σ x × m u exactly. It is the damping half of hourglass control
-  // (Ganzenmüller 2015, CMAME 286) for the zero-energy modes of nodal integration. 0: off.
-  double filter = 0.0;
-  // Fluid pressure from the number density through central pair forces (number_density.hpp);
-  // false: from J̇ = J tr L through the Galerkin force (the talk's).
-  bool number_density = false;
-  double cfl = 0.4;               // Δt ≤ cfl Δx / (c + |u|)
-  double dt_max = 1e-2;           // user maximum Δt (s)
-  double mass_floor = 0.5;        // lumped mass ≥ mass_floor · m_i (talk's scheme only)
-  double contact_distance = 0.5;  // particles within this many Δx of a wall are in contact
-  int reorder_interval = 50;      // steps between storage reorderings in cell order (0: never)
-  // Particle shifting for fluids (Fickian, Lind et al. 2012, JCP 231; scaled as in Sun et
-  // al. 2017, CPC 215): particles also move with u_s = −β a U_max ∇C, C = Σ_j V_j W_ij,
-  // toward a uniform distribution (per-step β a U_max Δt capped at 0.4 a² for stability).
-  // β = 0 (default) is off, the talk's scheme.
-  double shifting = 0.0;
-  // Mass-proportional velocity damping rate c (1/s): du/dt = f/m + g − c u, integrated
-  // implicitly, u ← (u + (f/m + g) Δt) / (1 + c Δt), so any c is stable. For quasi-static
-  // problems (dynamic relaxation: settling a pile, a preload) it takes the kinetic energy
-  // out; it slows every motion relative to the fixed frame (free fall ends at g/c).
-  // 0 (default) is off.
-  double damping = 0.0;
-};
 
 // Thrown when a step produced non-finite positions or velocities.
 struct DivergenceError : std::runtime_error {

@@ -177,6 +177,66 @@ void bind_solver_dim(py::module_& m, const char* name) {
       });
 }
 
+
+// SolverParams with one property per row of solver_param_table (a choice as its name),
+// check_solver_params, and solver_parameters(): the table for Python (mlsrk.parameters).
+void bind_solver_params(py::module_& m) {
+  auto cls = py::class_<SolverParams>(m, "SolverParams").def(py::init<>());
+  for (const SolverParamInfo& info : solver_param_table()) {
+    const SolverParamInfo* row = &info;
+    py::cpp_function getter([row](const SolverParams& p) -> py::object {
+      const double v = row->get(p);
+      if (row->is_choice()) return py::str(row->choices[v != 0.0]);
+      if (row->is_bool()) return py::bool_(v != 0.0);
+      if (row->is_int()) return py::int_(static_cast<long long>(v));
+      return py::float_(v);
+    });
+    py::cpp_function setter([row](SolverParams& p, py::object v) {
+      if (row->is_choice()) {
+        const std::string s = v.cast<std::string>();
+        if (s != row->choices[0] && s != row->choices[1])
+          throw py::value_error(std::string(row->name) + " must be " + range_text(*row) +
+                                ", got \"" + s + "\"");
+        row->set(p, s == row->choices[1]);
+      } else if (row->is_bool()) {
+        row->set(p, v.cast<bool>());
+      } else if (row->is_int()) {
+        row->set(p, static_cast<double>(v.cast<long long>()));
+      } else {
+        row->set(p, v.cast<double>());
+      }
+    });
+    cls.def_property(info.name, getter, setter, info.doc);
+  }
+  m.def("check_solver_params", &check_solver_params, py::arg("params"),
+        "Raises ValueError naming the first parameter out of its range.");
+  m.def("solver_param_in_range", [](const std::string& name, double v) {
+    const SolverParamInfo* info = find_solver_param(name);
+    if (!info) throw py::value_error("unknown solver parameter " + name);
+    return in_range(*info, v);
+  }, py::arg("name"), py::arg("value"));
+  m.def("solver_parameters", []() {
+    py::list out;
+    for (const SolverParamInfo& info : solver_param_table()) {
+      py::dict d;
+      d["name"] = info.name;
+      d["kind"] = info.kind();
+      d["default"] = py::getattr(py::cast(SolverParams{}), info.name);
+      d["lo"] = info.lo;
+      d["hi"] = info.hi;
+      d["lo_open"] = info.lo_open;
+      d["hi_open"] = info.hi_open;
+      d["range"] = range_text(info);
+      d["unit"] = info.unit;
+      d["doc"] = info.doc;
+      d["note"] = info.note;
+      d["choices"] = info.choices;
+      out.append(d);
+    }
+    return out;
+  }, "The solver parameter table (solver_params.hpp): one dict per parameter.");
+}
+
 }  // namespace
 
 void bind_solver(py::module_& m) {
@@ -233,23 +293,7 @@ void bind_solver(py::module_& m) {
       .def_readwrite("yield_rule", &MaterialParams::yield_rule)
       .def("sound_speed", &MaterialParams::sound_speed);
 
-  py::class_<SolverParams>(m, "SolverParams")
-      .def(py::init<>())
-      .def_readwrite("spacing", &SolverParams::spacing)
-      .def_readwrite("kernel_scale", &SolverParams::kernel_scale)
-      .def_readwrite("regularization", &SolverParams::regularization)
-      .def_readwrite("guard", &SolverParams::guard)
-      .def_readwrite("blending", &SolverParams::blending)
-      .def_readwrite("cfl", &SolverParams::cfl)
-      .def_readwrite("dt_max", &SolverParams::dt_max)
-      .def_readwrite("mass_floor", &SolverParams::mass_floor)
-      .def_readwrite("conservative", &SolverParams::conservative)
-      .def_readwrite("filter", &SolverParams::filter)
-      .def_readwrite("number_density", &SolverParams::number_density)
-      .def_readwrite("contact_distance", &SolverParams::contact_distance)
-      .def_readwrite("reorder_interval", &SolverParams::reorder_interval)
-      .def_readwrite("shifting", &SolverParams::shifting)
-      .def_readwrite("damping", &SolverParams::damping);
+  bind_solver_params(m);
 
   py::enum_<FreeEnergy>(m, "FreeEnergy")
       .value("DoubleWell", FreeEnergy::DoubleWell)

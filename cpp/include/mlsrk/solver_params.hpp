@@ -1,0 +1,172 @@
+#pragma once
+// Solver parameters, declared once. The struct is what the passes read; the table
+// (solver_param_table) gives each member its name, allowed range, unit and doc, and is
+// what the bindings, mlsrk.Simulation's keyword arguments, the scene files' [solver] keys
+// and the results files' attributes iterate. Defaults are the struct's initializers,
+// read through the table, so that C++ and Python cannot disagree. The method behind each
+// parameter: docs/design.md §1 (kernel), §3 (the scheme), §5.1 (number density), §6 (walls).
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <variant>
+#include <vector>
+
+namespace mlsrk {
+
+struct SolverParams {
+  double spacing = 0.01;
+  double kernel_scale = 1.0;
+  double regularization = 1e-3;
+  double guard = 1e-3;
+  bool conservative = true;
+  double blending = 0.98;
+  double filter = 0.0;
+  bool number_density = false;  // the table's fluid_pressure: "galerkin" (false) or "number_density"
+  double cfl = 0.4;
+  double dt_max = 1e-2;
+  double mass_floor = 0.5;
+  double contact_distance = 0.5;
+  int reorder_interval = 50;
+  double shifting = 0.0;
+  double damping = 0.0;
+};
+
+// One row of the table. Numbers lie in [lo, hi] (an end open where marked; hi = ∞ for
+// no upper bound). A choice is a bool member chosen by name: choices[0] ↔ false.
+struct SolverParamInfo {
+  using Member = std::variant<double SolverParams::*, int SolverParams::*, bool SolverParams::*>;
+  const char* name;
+  Member member;
+  double lo = 0.0, hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false, hi_open = false;
+  const char* unit = "";
+  const char* doc = "";
+  std::vector<std::string> choices = {};  // non-empty: a choice between two names
+  const char* note = "";                  // why the range, appended to range errors
+
+  bool is_real() const { return std::holds_alternative<double SolverParams::*>(member); }
+  bool is_int() const { return std::holds_alternative<int SolverParams::*>(member); }
+  bool is_bool() const { return std::holds_alternative<bool SolverParams::*>(member) && choices.empty(); }
+  bool is_choice() const { return !choices.empty(); }
+  // "real", "int", "bool" or "choice".
+  const char* kind() const {
+    return is_choice() ? "choice" : is_bool() ? "bool" : is_int() ? "int" : "real";
+  }
+  // The value as a number (a bool or choice as 0/1).
+  double get(const SolverParams& p) const {
+    return std::visit([&](auto m) { return static_cast<double>(p.*m); }, member);
+  }
+  void set(SolverParams& p, double v) const {
+    std::visit([&](auto m) { p.*m = static_cast<std::remove_reference_t<decltype(p.*m)>>(v); }, member);
+  }
+  double default_value() const { return get(SolverParams{}); }
+};
+
+inline const std::vector<SolverParamInfo>& solver_param_table() {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  static const std::vector<SolverParamInfo> table = {
+      {"spacing", &SolverParams::spacing, 0.0, inf, true, false, "m",
+       "particle spacing Δx: sampling of shapes, kernel scale and time step"},
+      {"kernel_scale", &SolverParams::kernel_scale, 0.9, 4.0, false, false, "a/Δx",
+       "kernel scale a in spacings; support |x_i − x|_k < 2a (docs/design.md §1)", {},
+       "below 0.9 spacings the kernel support holds too few neighbours: an elastic block on "
+       "a jittered lattice blows up within 0.4 s"},
+      {"regularization", &SolverParams::regularization, 0.0, inf, false, false, "1",
+       "ε of the moment matrix's linear block (docs/design.md §1)"},
+      {"guard", &SolverParams::guard, 0.0, inf, false, false, "1",
+       "conditioning guard of the moment matrix where a neighbourhood degenerates "
+       "(correction.hpp, docs/design.md §1)"},
+      {"conservative", &SolverParams::conservative, 0.0, 1.0, false, false, "",
+       "true: the momentum-conserving scheme of docs/design.md §3 (particle mass, exact linear "
+       "gradients, positions moved with u + δ, blending projected free of net momentum per "
+       "connected component): Σ m u and Σ x × m u kept to round-off by every pass but gravity, "
+       "walls, colliders and damping (1e-15 over 1000 steps of a tumbling jittered body, "
+       "against 3e-5 and 3e-2 with false); false: the talk's scheme (lumped mass, positions "
+       "moved with u^h)"},
+      {"blending", &SolverParams::blending, 0.0, 1.0, false, false, "1",
+       "α_b: u ← α_b u + (1 − α_b) u^h each step (1: no blending; lower damps noise). With the "
+       "conservative scheme a μ(I) sand layer runs within 3.2 % of Bagnold's mean speed at 0.98 "
+       "(benchmarks/sand_mu_i.py; docs/design.md §3)"},
+      {"filter", &SolverParams::filter, 0.0, 10.0, false, false, "1",
+       "pair velocity filter rate (0: off): central impulses relax the part of neighbours' "
+       "relative velocity the linear field does not reproduce, at the rate filter · c/a; "
+       "conserves both momenta (hourglass damping, Ganzenmüller 2015; docs/design.md §3)"},
+      {"fluid_pressure", &SolverParams::number_density, 0.0, 1.0, false, false, "",
+       "\"galerkin\" (the talk's: J from J̇ = J tr L, pressure through the Galerkin force) or "
+       "\"number_density\" (J from the configuration, V_i = C/Σ_j W_ij, pressure through central "
+       "pair forces; Hu & Adams 2006; docs/design.md §5.1)",
+       {"galerkin", "number_density"}},
+      {"cfl", &SolverParams::cfl, 0.0, 1.0, true, false, "1",
+       "Courant factor: Δt ≤ cfl Δx / (c + |u|)"},
+      {"dt_max", &SolverParams::dt_max, 0.0, inf, true, false, "s", "largest time step"},
+      {"mass_floor", &SolverParams::mass_floor, 0.0, 1.0, true, false, "1",
+       "lumped mass ≥ mass_floor · m_i (the talk's scheme only, conservative = false)"},
+      {"contact_distance", &SolverParams::contact_distance, 0.0, inf, false, false, "Δx",
+       "particles within this many spacings of a wall or collider are in contact "
+       "(docs/design.md §6)"},
+      {"reorder_interval", &SolverParams::reorder_interval, 0.0, inf, false, false, "steps",
+       "steps between reorderings of the particle storage in cell order (0: never)"},
+      {"shifting", &SolverParams::shifting, 0.0, 100.0, false, false, "1",
+       "particle-shifting coefficient β for fluids (0: off): particles also move with "
+       "u_s = −β a U_max ∇C, C = Σ_j V_j W_ij, toward a uniform distribution (Lind et al. 2012, "
+       "JCP 231; scaled as Sun et al. 2017); gated off near free surfaces; the per-step "
+       "diffusion β a U_max Δt is capped at 0.4 a² (stability), so large β saturates"},
+      {"damping", &SolverParams::damping, 0.0, inf, false, false, "1/s",
+       "mass-proportional velocity damping rate c: du/dt = f/m + g − c u, integrated "
+       "implicitly (any c is stable); for quasi-static problems (dynamic relaxation); it slows "
+       "every motion relative to the fixed frame (free fall ends at g/c). 0: off"},
+  };
+  return table;
+}
+
+inline const SolverParamInfo* find_solver_param(const std::string& name) {
+  for (const auto& info : solver_param_table())
+    if (name == info.name) return &info;
+  return nullptr;
+}
+
+// Shortest decimal that reads back as v ("0.5", "1e-06", "nan", "inf").
+inline std::string format_number(double v) {
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::ostringstream s;
+    s.precision(digits);
+    s << v;
+    if (!std::isfinite(v) || std::stod(s.str()) == v) return s.str();
+  }
+  return std::to_string(v);
+}
+
+// The allowed range as the errors quote it: "> 0", ">= 0", "in (0, 1]", "true or false".
+inline std::string range_text(const SolverParamInfo& info) {
+  if (info.is_bool()) return "true or false";
+  if (info.is_choice()) return "\"" + info.choices[0] + "\" or \"" + info.choices[1] + "\"";
+  if (std::isinf(info.hi)) return (info.lo_open ? "> " : ">= ") + format_number(info.lo);
+  return std::string("in ") + (info.lo_open ? "(" : "[") + format_number(info.lo) + ", " +
+         format_number(info.hi) + (info.hi_open ? ")" : "]");
+}
+
+inline bool in_range(const SolverParamInfo& info, double v) {
+  if (!std::isfinite(v)) return false;
+  const bool above_lo = info.lo_open ? v > info.lo : v >= info.lo;
+  const bool below_hi = info.hi_open ? v < info.hi : v <= info.hi;
+  return above_lo && below_hi;
+}
+
+// Throws std::invalid_argument naming the first parameter out of its range, its value and
+// the range ("blending must be in [0, 1], got 1.5").
+inline void check_solver_params(const SolverParams& p) {
+  for (const auto& info : solver_param_table()) {
+    if (info.is_bool() || info.is_choice()) continue;
+    const double v = info.get(p);
+    if (in_range(info, v)) continue;
+    std::string msg = std::string(info.name) + " must be " + range_text(info) + ", got " +
+                      format_number(v);
+    if (*info.note) msg += std::string(" (") + info.note + ")";
+    throw std::invalid_argument(msg);
+  }
+}
+
+}  // namespace mlsrk
