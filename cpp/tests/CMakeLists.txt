@@ -10,6 +10,7 @@ set(MLSRK_CPP_TESTS
   test_return_mapping
   test_phase_field
   test_solver_params
+  test_particle_fields
 )
 foreach(name IN LISTS MLSRK_CPP_TESTS)
   add_executable(${name} ${name}.cpp check.hpp lattice.hpp)

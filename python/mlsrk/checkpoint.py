@@ -30,6 +30,8 @@ import os
 import h5py
 import numpy as np
 
+from . import fields as _fields
+
 __all__ = ["STATE_FIELDS", "save_checkpoint", "load_checkpoint", "read_checkpoint_meta",
            "CheckpointError"]
 
@@ -41,10 +43,8 @@ class CheckpointError(ValueError):
 FORMAT = "mlsrk-checkpoint"
 FORMAT_VERSION = 1
 
-#: Per-particle solver arrays saved and restored (names of the core's views).
-STATE_FIELDS = ("positions", "velocities", "volumes", "rest_volumes", "masses", "F", "stress",
-                "velocity_gradient", "material", "kinematic", "ids", "plastic_J", "mixing_J",
-                "concentrations")
+#: Per-particle solver arrays saved and restored: the core's field table (mlsrk.fields).
+STATE_FIELDS = _fields.STATE_FIELDS
 
 
 def save_checkpoint(sim, path, meta: dict | None = None) -> str:
@@ -197,16 +197,16 @@ def _check_state_arrays(path: str, d: dict, n_mat: int) -> None:
                               f"{rows.size} particle(s), rows {rows[:5].tolist()} (e.g. "
                               f"{str(example)[:80]})")
 
-    for name in ("positions", "velocities", "F", "concentrations", "volumes", "plastic_J",
-                 "mixing_J", "stress", "velocity_gradient"):
+    for f in _fields.CORE_FIELDS:
+        name = f["name"]
+        if name not in d or d[name].dtype.kind != "f":
+            continue
         a = d[name].reshape(len(d[name]), -1)
         ok = np.isfinite(a).all(axis=1)
+        if f["positive"]:
+            ok &= (a > 0).all(axis=1)
         if not ok.all():
-            bad(name, "is not finite", ~ok)
-    for name in ("rest_volumes", "masses"):
-        ok = np.isfinite(d[name]) & (d[name] > 0)
-        if not ok.all():
-            bad(name, "is not finite and > 0", ~ok)
+            bad(name, "is not finite and > 0" if f["positive"] else "is not finite", ~ok)
     m = d["material"]
     if m.size and (m.min() < 0 or m.max() >= n_mat):
         bad("material", f"is outside [0, {n_mat - 1}] (the simulation has {n_mat} materials)",

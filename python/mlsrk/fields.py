@@ -1,14 +1,18 @@
-"""The per-particle fields of a results file, declared once: name, units and meaning.
+"""The per-particle fields, declared once in the core: name, units and meaning.
 
-This table labels colour bars (``render``), describes the fields of ``read_results``
-(``Results.fields``) and is what the docs list. A field a writer adds that is not here
-still reads, with units "" and no description."""
+The fields are the core's table (CORE_FIELDS): Simulation's views and frames, checkpoints
+and scene files' [output] fields iterate it; FIELD_TABLE labels colour bars (``render``)
+and describes the fields of ``read_results`` (``Results.fields``). A field a writer adds
+that is not here still reads, with units "" and no description."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["FieldInfo", "FIELD_TABLE", "field_info"]
+from . import _core
+
+__all__ = ["FieldInfo", "FIELD_TABLE", "FRAME_FIELDS", "STATE_FIELDS", "CORE_FIELDS",
+           "field_info"]
 
 
 @dataclass(frozen=True)
@@ -27,22 +31,27 @@ class FieldInfo:
         return f"{self.name} ({self.units})" if self.units not in ("", "1") else self.name
 
 
-# units of "volume" depend on the dimension: m³ in 3D, m² (per unit depth) in 2D
+#: The core's per-particle field table (cpp/include/mlsrk/particles.hpp, for_each_field, and
+#: particle_fields.hpp): one dict per field with name (the core's view and checkpoint
+#: dataset), frame_name (in results files, "" if not written), shape ("scalar", "vector",
+#: "matrix", "phases"), dtype, unit, doc, checkpoint, when ("always", "plastic",
+#: "mixture": which scenes' frames hold it) and positive.
+CORE_FIELDS: tuple = tuple(_core.particle_fields())
+
+#: Fields of results files by their frame name (units of "volume", m^d, depend on the
+#: dimension: m³ in 3D, m² in 2D); "positions" are the points, "speed" is derived by
+#: the renderers.
 FIELD_TABLE = {
     "positions": FieldInfo("positions", "m", "particle centre"),
-    "velocity": FieldInfo("velocity", "m/s", "particle velocity u"),
+    **{f["frame_name"]: FieldInfo(f["frame_name"], f["unit"], f["doc"], dtype=str(f["dtype"]))
+       for f in CORE_FIELDS if f["frame_name"]},
     "speed": FieldInfo("speed", "m/s", "|u|, derived from velocity"),
-    "material": FieldInfo("material", "", "index of the particle's material (0, 1, ...)",
-                          dtype="int32"),
-    "pressure": FieldInfo("pressure", "Pa", "−tr(σ)/d, mean compressive stress"),
-    "J": FieldInfo("J", "1", "det F, volume ratio to the rest volume"),
-    "volume": FieldInfo("volume", "m^d", "particle volume V (m³ in 3D, m² in 2D)"),
-    "stress": FieldInfo("stress", "Pa", "Cauchy stress σ"),
-    "id": FieldInfo("id", "", "creation index of the particle (stable over the run)",
-                    dtype="int64"),
-    "plastic_J": FieldInfo("plastic_J", "1", "det F_p, plastic volume ratio"),
-    "concentration": FieldInfo("concentration", "1", "phase fractions c (Σ c = 1)"),
 }
+
+#: Names of the fields a results file can hold.
+FRAME_FIELDS = tuple(f["frame_name"] for f in CORE_FIELDS if f["frame_name"])
+#: The core's views saved and restored by checkpoints.
+STATE_FIELDS = tuple(f["name"] for f in CORE_FIELDS if f["checkpoint"])
 
 
 def field_info(name: str, dim: int = 3, shape=(), dtype: str = "float64") -> FieldInfo:

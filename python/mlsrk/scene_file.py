@@ -493,7 +493,7 @@ def parse_scene(text: str, file: str = "<scene>") -> Scene:
                  materials=materials, bodies=bodies, colliders=colliders, output=output)
 
 
-FIELDS = ("velocity", "material", "pressure", "J", "volume", "stress", "id")
+from .fields import FRAME_FIELDS as FIELDS  # noqa: E402  (the core's field table)
 COLORS = ("material", "speed", "pressure", "concentration")
 
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core, _validate, colliders as _colliders, shapes as _shapes
-from . import materials as _materials, parameters as _parameters
+from . import fields as _fields, materials as _materials, parameters as _parameters
 from .parameters import SOLVER_PARAMETERS
 from .materials import PLASTIC, Fluid, Mixture, NeoHookean
 from .phase_field import PhaseField
@@ -746,13 +746,12 @@ class Simulation:
                           self.time - t0, self.timings, output)
 
     def field_names(self) -> list:
-        """Names of the per-particle fields a results file of this simulation can hold."""
-        names = ["velocity", "material", "pressure", "J", "volume", "stress", "id"]
-        if self._solver.has_plastic:
-            names.append("plastic_J")
-        if self._solver.has_mixture or self.phase_field is not None:
-            names.append("concentration")
-        return names
+        """Names of the per-particle fields a results file of this simulation can hold
+        (the core's field table, mlsrk.fields: plastic_J with a plastic material,
+        concentration with a mixture or a phase field)."""
+        held = {"always": True, "plastic": self._solver.has_plastic,
+                "mixture": self._solver.has_mixture or self.phase_field is not None}
+        return [f["frame_name"] for f in _fields.CORE_FIELDS if f["frame_name"] and held[f["when"]]]
 
     def _check_fields(self, fields):
         if fields is None:
@@ -768,10 +767,13 @@ class Simulation:
         return fields
 
     def _frame_bytes(self, fields) -> int:
-        comps = {"velocity": 3, "material": 0.5, "pressure": 1, "J": 1, "volume": 1,
-                 "stress": 9, "id": 1, "plastic_J": 1, "concentration": 4}
+        """Estimated bytes of one frame (points, cells and the fields; vectors stored with
+        3 components)."""
+        comps = {"scalar": 1, "vector": 3, "matrix": 9, "phases": _materials.MAX_PHASES}
+        size = {f["frame_name"]: comps[f["shape"]] * np.dtype(f["dtype"]).itemsize / 8
+                for f in _fields.CORE_FIELDS if f["frame_name"]}
         names = self.field_names() if fields is None else fields
-        per = 8 * (3 + 2 + sum(comps.get(n, 1) for n in names))
+        per = 8 * (3 + 2 + sum(size.get(n, 1) for n in names))
         return int(per * self.num_particles + 512)
 
     def frame_fields(self, fields=None) -> dict:
@@ -784,17 +786,9 @@ class Simulation:
             self._check_ready()
             self._solver.compute_forces()
         order = np.argsort(self.ids, kind="stable")
-        J = np.linalg.det(self.F)
-        all_fields = {
-            "velocity": self.velocities, "material": self.material_ids, "pressure": self.pressure,
-            "J": J, "volume": self.volumes, "stress": self.stress, "id": self.ids,
-        }
-        if self._solver.has_plastic:
-            all_fields["plastic_J"] = self.plastic_J
-        if self._solver.has_mixture or self.phase_field is not None:
-            all_fields["concentration"] = self.concentrations
-        names = all_fields.keys() if fields is None else fields
-        return {k: np.ascontiguousarray(all_fields[k][order]) for k in names}
+        source = {f["frame_name"]: f["name"] for f in _fields.CORE_FIELDS if f["frame_name"]}
+        names = self.field_names() if fields is None else fields
+        return {k: np.ascontiguousarray(getattr(self, source[k])[order]) for k in names}
 
     def _write_frame(self, writer, fields):
         order = np.argsort(self.ids, kind="stable")
@@ -834,47 +828,11 @@ class Simulation:
         return load_checkpoint(self, path)
 
     # ---- state (NumPy views in storage order; see `ids`) ------------------------------
+    # positions, velocities, F, ... : one view property per field of the core's table,
+    # added after the class (_add_field_views); those below need more than a view.
     @property
     def num_particles(self) -> int:
         return self._solver.size
-
-    @property
-    def positions(self) -> np.ndarray:
-        """(n, d) view. Storage is reordered in cell order during the run: use `ids` to
-        follow particles (ids[k] is the creation index of the particle stored at k)."""
-        return self._solver.positions
-
-    @property
-    def velocities(self) -> np.ndarray:
-        return self._solver.velocities
-
-    @property
-    def volumes(self) -> np.ndarray:
-        return self._solver.volumes
-
-    @property
-    def rest_volumes(self) -> np.ndarray:
-        return self._solver.rest_volumes
-
-    @property
-    def masses(self) -> np.ndarray:
-        return self._solver.masses
-
-    @property
-    def F(self) -> np.ndarray:
-        """(n, d, d) deformation gradients."""
-        return self._solver.F
-
-    @property
-    def plastic_J(self) -> np.ndarray:
-        """(n,) J_p = det F_p, the plastic volume ratio (1 for elastic materials). For plastic
-        materials F holds the elastic part F_e; the volume is V0 J_e J_p J_r."""
-        return self._solver.plastic_J
-
-    @property
-    def mixing_J(self) -> np.ndarray:
-        """(n,) J_r = det F_r = ρ⁰_rest/ρ_rest(c), the rest-volume change from mixing."""
-        return self._solver.mixing_J
 
     @property
     def num_phases(self) -> int:
@@ -918,27 +876,20 @@ class Simulation:
             view[sel] = _materials.concentration_rows(c, m.num_phases, name="concentrations")
 
     @property
-    def stress(self) -> np.ndarray:
-        """(n, d, d) Cauchy stress of the last step (Pa)."""
-        return self._solver.stress
+    def material_ids(self) -> np.ndarray:
+        """(n,) the material index of each particle (the core's `material` view)."""
+        return self._solver.material
 
     @property
-    def velocity_gradient(self) -> np.ndarray:
-        return self._solver.velocity_gradient
+    def J(self) -> np.ndarray:
+        """(n,) det F, the volume ratio to the rest volume (a copy)."""
+        return np.linalg.det(self.F)
 
     @property
     def pressure(self) -> np.ndarray:
         """(n,) −tr(σ)/d of the last step (Pa)."""
         p = self._solver.pressure
         return p if len(p) == self.num_particles else np.zeros(self.num_particles)
-
-    @property
-    def material_ids(self) -> np.ndarray:
-        return self._solver.material
-
-    @property
-    def ids(self) -> np.ndarray:
-        return self._solver.ids
 
     @property
     def time(self) -> float:
@@ -1017,6 +968,22 @@ class Simulation:
 
     def gravitational_energy(self) -> float:
         return float(-np.sum(self.masses * (self.positions @ np.asarray(self.gravity))))
+
+
+def _add_field_views():
+    """A read-only property per state field of the core's table (mlsrk.fields): a NumPy
+    view into the solver's storage, in storage order (see `ids`)."""
+    dims = {"scalar": "(n,)", "vector": "(n, d)", "matrix": "(n, d, d)", "phases": "(n, k)"}
+    for f in _fields.CORE_FIELDS:
+        if not f["checkpoint"] or hasattr(Simulation, f["name"]):
+            continue
+        unit = f" ({f['unit']})" if f["unit"] not in ("", "1") else ""
+        doc = f"{dims[f['shape']]} {f['doc']}{unit}; a view in storage order (see ids)."
+        setattr(Simulation, f["name"], property(
+            lambda self, name=f["name"]: getattr(self._solver, name), doc=doc))
+
+
+_add_field_views()
 
 
 def _signature():

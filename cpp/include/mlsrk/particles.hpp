@@ -7,6 +7,7 @@
 
 #include "mlsrk/parallel.hpp"
 #include "mlsrk/mixture.hpp"
+#include "mlsrk/particle_fields.hpp"
 #include "mlsrk/types.hpp"
 
 namespace mlsrk {
@@ -50,22 +51,7 @@ struct ParticleData {
 
   // Applies new[k] = old[order[k]] to every field, writing back into the same buffers so
   // that NumPy views stay valid.
-  void permute(const std::vector<Index>& order) {
-    permute_field(x, order);
-    permute_field(u, order);
-    permute_field(V, order);
-    permute_field(V0, order);
-    permute_field(m, order);
-    permute_field(F, order);
-    permute_field(Jp, order);
-    permute_field(Jr, order);
-    permute_field(c, order);
-    permute_field(sigma, order);
-    permute_field(L, order);
-    permute_field(material, order);
-    permute_field(kinematic, order);
-    permute_field(id, order);
-  }
+  void permute(const std::vector<Index>& order);
 
  private:
   template <class T>
@@ -77,5 +63,32 @@ struct ParticleData {
     std::copy(tmp.begin(), tmp.end(), v.begin());
   }
 };
+
+// Calls f(info, array) for every field of p, in the order of frames and checkpoints: the
+// one list of the state fields that bindings, frames, checkpoints and reordering iterate.
+template <class P, class F>
+void for_each_field(P& p, F&& f) {
+  using S = FieldShape;
+  const FieldWhen plastic = FieldWhen::Plastic, mixture = FieldWhen::Mixture;
+  f(ParticleFieldInfo{"positions", "", S::Vector, "m", "particle centre x"}, p.x);
+  f(ParticleFieldInfo{"velocities", "velocity", S::Vector, "m/s", "particle velocity u"}, p.u);
+  f(ParticleFieldInfo{"volumes", "volume", S::Scalar, "m^d", "current volume V (quadrature weight)"}, p.V);
+  f(ParticleFieldInfo{"rest_volumes", "", S::Scalar, "m^d", "rest volume V0", true, FieldWhen::Always, true}, p.V0);
+  f(ParticleFieldInfo{"masses", "", S::Scalar, "kg", "mass m = ρ_rest V0 (kg/m in 2D)", true, FieldWhen::Always, true}, p.m);
+  f(ParticleFieldInfo{"F", "", S::Matrix, "1", "elastic part F_e of F = F_e F_p F_r (F when elastic)"}, p.F);
+  f(ParticleFieldInfo{"stress", "stress", S::Matrix, "Pa", "Cauchy stress σ of the last step"}, p.sigma);
+  f(ParticleFieldInfo{"velocity_gradient", "", S::Matrix, "1/s", "velocity gradient ∂u_α/∂x_β of the last step"}, p.L);
+  f(ParticleFieldInfo{"material", "material", S::Scalar, "", "index of the particle's material (0, 1, ...)"}, p.material);
+  f(ParticleFieldInfo{"kinematic", "", S::Scalar, "", "1: moves with its prescribed velocity (clamps, drivers)"}, p.kinematic);
+  f(ParticleFieldInfo{"ids", "id", S::Scalar, "", "creation index of the particle (stable over the run; storage is reordered)"}, p.id);
+  f(ParticleFieldInfo{"plastic_J", "plastic_J", S::Scalar, "1", "det F_p, plastic volume ratio (1 for elastic materials)", true, plastic}, p.Jp);
+  f(ParticleFieldInfo{"mixing_J", "", S::Scalar, "1", "det F_r = ρ⁰_rest/ρ_rest(c), mixing volume ratio (1 unmixed)"}, p.Jr);
+  f(ParticleFieldInfo{"concentrations", "concentration", S::Phases, "1", "phase fractions c (Σ c = 1; e_0 when unmixed)", true, mixture}, p.c);
+}
+
+template <int Dim>
+void ParticleData<Dim>::permute(const std::vector<Index>& order) {
+  for_each_field(*this, [&](const ParticleFieldInfo&, auto& v) { permute_field(v, order); });
+}
 
 }  // namespace mlsrk

@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <optional>
+#include <type_traits>
 
 #include "mlsrk/solver.hpp"
 #include "numpy_util.hpp"
@@ -34,6 +35,68 @@ py::array scalar_view(std::vector<T>& v, py::handle owner) {
                         v.data(), owner);
 }
 
+template <int Rows, int Cols>
+py::array view(std::vector<Eigen::Matrix<double, Rows, Cols>>& v, py::handle owner) {
+  return view_of<double>(v, owner);
+}
+template <class T>
+std::enable_if_t<std::is_arithmetic_v<T>, py::array> view(std::vector<T>& v, py::handle owner) {
+  return scalar_view(v, owner);
+}
+
+// One read-only view property per state field of for_each_field (particles.hpp).
+template <int Dim>
+void bind_state_views(py::class_<Solver<Dim>>& cls) {
+  ParticleData<Dim> none;
+  int count = 0;
+  for_each_field(none, [&](const ParticleFieldInfo& info, auto&) {
+    const int index = count++;
+    cls.def_property_readonly(info.name, [index](py::object self) {
+      py::array out;
+      int k = 0;
+      for_each_field(self.cast<Solver<Dim>&>().particles(), [&](const ParticleFieldInfo&, auto& v) {
+        if (k++ == index) out = view(v, self);
+      });
+      return out;
+    }, info.doc);
+  });
+}
+
+const char* shape_name(FieldShape s) {
+  static const char* names[] = {"scalar", "vector", "matrix", "phases"};
+  return names[static_cast<int>(s)];
+}
+
+py::dict field_dict(const ParticleFieldInfo& info, py::dtype dtype) {
+  static const char* when[] = {"always", "plastic", "mixture"};
+  py::dict d;
+  d["name"] = info.name;
+  d["frame_name"] = info.frame_name;
+  d["shape"] = shape_name(info.shape);
+  d["dtype"] = dtype;
+  d["unit"] = info.unit;
+  d["doc"] = info.doc;
+  d["checkpoint"] = info.checkpoint;
+  d["when"] = when[static_cast<int>(info.when)];
+  d["positive"] = info.positive;
+  return d;
+}
+
+// The per-particle field table for Python (mlsrk.fields): state fields, then derived ones.
+py::list particle_fields() {
+  py::list out;
+  ParticleData<2> none;
+  for_each_field(none, [&](const ParticleFieldInfo& info, auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    if constexpr (std::is_arithmetic_v<T>)
+      out.append(field_dict(info, py::dtype::of<T>()));
+    else
+      out.append(field_dict(info, py::dtype::of<double>()));
+  });
+  for (const auto& info : derived_field_table()) out.append(field_dict(info, py::dtype::of<double>()));
+  return out;
+}
+
 template <int Dim>
 Vec<Dim> vec_from(const std::vector<double>& v, const char* name) {
   if (v.size() != Dim)
@@ -46,7 +109,8 @@ Vec<Dim> vec_from(const std::vector<double>& v, const char* name) {
 template <int Dim>
 void bind_solver_dim(py::module_& m, const char* name) {
   using S = Solver<Dim>;
-  py::class_<S>(m, name)
+  py::class_<S> cls(m, name);
+  cls
       .def(py::init([](const SolverParams& params, const std::vector<double>& lo,
                        const std::vector<double>& hi, const std::vector<bool>& periodic,
                        const std::vector<double>& gravity) {
@@ -139,23 +203,10 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def("reset_timings", &S::reset_timings)
       .def("collider", [](S& s, int k) { return s.colliders().at(k); })
       .def("set_collider", [](S& s, int k, const Collider<Dim>& c) { s.colliders().at(k) = c; })
-      .def_property_readonly("positions", [](py::object self) { return view_of<double>(self.cast<S&>().particles().x, self); })
-      .def_property_readonly("velocities", [](py::object self) { return view_of<double>(self.cast<S&>().particles().u, self); })
-      .def_property_readonly("F", [](py::object self) { return view_of<double>(self.cast<S&>().particles().F, self); })
-      .def_property_readonly("stress", [](py::object self) { return view_of<double>(self.cast<S&>().particles().sigma, self); })
-      .def_property_readonly("velocity_gradient", [](py::object self) { return view_of<double>(self.cast<S&>().particles().L, self); })
-      .def_property_readonly("plastic_J", [](py::object self) { return scalar_view(self.cast<S&>().particles().Jp, self); })
-      .def_property_readonly("mixing_J", [](py::object self) { return scalar_view(self.cast<S&>().particles().Jr, self); })
-      .def_property_readonly("concentrations", [](py::object self) { return view_of<double>(self.cast<S&>().particles().c, self); })
-      .def_property_readonly("volumes", [](py::object self) { return scalar_view(self.cast<S&>().particles().V, self); })
-      .def_property_readonly("rest_volumes", [](py::object self) { return scalar_view(self.cast<S&>().particles().V0, self); })
-      .def_property_readonly("masses", [](py::object self) { return scalar_view(self.cast<S&>().particles().m, self); })
-      .def_property_readonly("material", [](py::object self) { return scalar_view(self.cast<S&>().particles().material, self); })
-      .def_property_readonly("kinematic", [](py::object self) { return scalar_view(self.cast<S&>().particles().kinematic, self); })
-      .def_property_readonly("ids", [](py::object self) { return scalar_view(self.cast<S&>().particles().id, self); })
       .def_property_readonly("force", [](py::object self) { return view_of<double>(self.cast<S&>().force(), self); })
       .def_property_readonly("lumped_mass", [](py::object self) { return scalar_view(self.cast<S&>().lumped_mass(), self); })
       .def_property_readonly("pressure", [](py::object self) { return scalar_view(self.cast<S&>().pressure(), self); });
+  bind_state_views<Dim>(cls);
 
   py::class_<Collider<Dim>>(m, (std::string("Collider") + std::to_string(Dim) + "d").c_str())
       .def(py::init<>())
@@ -294,6 +345,8 @@ void bind_solver(py::module_& m) {
       .def("sound_speed", &MaterialParams::sound_speed);
 
   bind_solver_params(m);
+  m.def("particle_fields", &particle_fields,
+        "The per-particle field table (particles.hpp, particle_fields.hpp): one dict per field.");
 
   py::enum_<FreeEnergy>(m, "FreeEnergy")
       .value("DoubleWell", FreeEnergy::DoubleWell)
