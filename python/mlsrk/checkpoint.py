@@ -59,8 +59,8 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
         raise ValueError(f"meta must be a JSON-able dict (strict JSON), got {meta!r}: {e}") from None
     _check_output_path(path)
     tmp = f"{path}.tmp-{os.getpid()}"
-    s = sim._solver
-    arrays = {name: np.array(getattr(s, name)) for name in STATE_FIELDS}
+    state = sim.state()
+    arrays = state["particles"]
     need = sum(a.nbytes for a in arrays.values()) + (64 << 10)
     check_disk_space(tmp, need, what="checkpoint")
     # The file is built in memory and written with plain file I/O: a full disk then
@@ -70,21 +70,18 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
         f.attrs["format"] = FORMAT
         f.attrs["format_version"] = np.int64(FORMAT_VERSION)
         f.attrs["dim"] = np.int64(sim.dim)
-        f.attrs["time"] = np.float64(s.time)
-        f.attrs["steps"] = np.int64(s.steps)
-        f.attrs["num_particles"] = np.int64(s.size)
+        f.attrs["time"] = np.float64(state["time"])
+        f.attrs["steps"] = np.int64(state["steps"])
+        f.attrs["num_particles"] = np.int64(sim.num_particles)
         f.attrs["mlsrk_version"] = __import__("mlsrk").__version__
         f.attrs["meta"] = np.bytes_(meta_json)  # in the checksummed object header
         # The phase field's stability estimate decides its substeps: part of the state.
-        f.attrs["phase_field_laplacian_radius"] = np.float64(s.phase_field_laplacian_radius)
+        f.attrs["phase_field_laplacian_radius"] = np.float64(state["phase_field_laplacian_radius"])
         g = f.create_group("particles")
         for name in STATE_FIELDS:
             g.create_dataset(name, data=arrays[name], fletcher32=arrays[name].size > 0)
-        n_col = len(sim._colliders)
-        centers = np.array([np.asarray(s.collider(k).center) for k in range(n_col)],
-                           dtype=np.float64).reshape(n_col, sim.dim)
-        f.create_group("colliders").create_dataset("center", data=centers)
-    del arrays
+        f.create_group("colliders").create_dataset("center", data=state["collider_centers"])
+    del arrays, state
     try:
         with open(tmp, "wb") as fh:
             fh.write(bio.getbuffer())
@@ -140,50 +137,37 @@ def load_checkpoint(sim, path) -> dict:
     Everything is read and checked first: on any error the simulation is unchanged."""
     path = os.fspath(path)
     a = read_checkpoint_meta(path)
-    s = sim._solver
     if int(a["dim"]) != sim.dim:
         raise CheckpointError(f"{path}: checkpoint is {int(a['dim'])}D, the simulation {sim.dim}D")
     n = int(a["num_particles"])
-    if n != s.size:
+    if n != sim.num_particles:
         raise CheckpointError(f"{path}: checkpoint holds {n} particles, the simulation "
-                              f"{s.size}: build it from the same scene and resolution")
+                              f"{sim.num_particles}: build it from the same scene and resolution")
     data = {}
     try:
         with _open(path) as f:
             g = f["particles"]
             for name in STATE_FIELDS:
-                view = getattr(s, name)
                 if name not in g:
                     raise CheckpointError(f"{path}: damaged checkpoint: particles/{name} is missing")
-                d = g[name][()]
-                if d.shape != view.shape or d.dtype != view.dtype:
-                    raise CheckpointError(f"{path}: particles/{name} has shape {d.shape} {d.dtype}, "
-                                          f"the simulation {view.shape} {view.dtype}")
-                data[name] = d
+                data[name] = g[name][()]
             centers = f["colliders/center"][()]
             radius = float(f.attrs.get("phase_field_laplacian_radius", 0.0))
     except CheckpointError:
         raise
     except (OSError, RuntimeError, KeyError, ValueError, TypeError) as e:
         raise CheckpointError(f"{path}: damaged checkpoint ({type(e).__name__}: {e})") from None
-    _check_state_arrays(path, data, len(sim.materials))
-    if centers.ndim != 2 or len(centers) != len(sim._colliders) or \
-            (len(centers) and centers.shape[1] != sim.dim) or not np.all(np.isfinite(centers)):
-        raise CheckpointError(f"{path}: checkpoint has {len(centers)} colliders of shape "
-                              f"{centers.shape}, the simulation {len(sim._colliders)}")
-    if not math.isfinite(a["time"]) or not math.isfinite(radius):
-        raise CheckpointError(f"{path}: damaged checkpoint: time {a['time']!r}")
-    for name in STATE_FIELDS:
-        getattr(s, name)[...] = data[name]
-    for k, c in enumerate(centers):
-        col = s.collider(k)
-        col.center = c
-        s.set_collider(k, col)
-    s.set_time(float(a["time"]))
-    s.set_steps(int(a["steps"]))
-    sim._sync_phase_field()
-    s.phase_field_laplacian_radius = radius
-    sim._scene_checked = False
+    state = {"time": a["time"], "steps": a["steps"], "phase_field_laplacian_radius": radius,
+             "particles": data, "collider_centers": centers}
+    # set_state checks shapes and dtypes, then the values (what the core must never see)
+    # before changing anything.
+    try:
+        sim.set_state(state, check=lambda parts: _check_state_arrays(path, parts,
+                                                                     len(sim.materials)))
+    except CheckpointError:
+        raise
+    except ValueError as e:
+        raise CheckpointError(f"{path}: {e}") from None
     return a["meta"]
 
 

@@ -1,16 +1,15 @@
-"""Running a scene to files: results (VTKHDF frames), periodic checkpoints and resume.
+"""Running a scene to files: results (VTKHDF frames), periodic checkpoints and resume,
+through Simulation.run (the one run loop) and public methods only.
 
-Frame k is written at time k/fps exactly (k counted from t = 0), whether the run started
-from the scene or from a checkpoint: a resumed run makes the same advance() calls from
-the same state as an uninterrupted one, so it gives the same bits at the same thread
-count."""
+Frame k is written at time k/fps exactly (k counted from t = 0, Simulation.frame_times),
+whether the run started from the scene or from a checkpoint: a resumed run makes the same
+advance() calls from the same state as an uninterrupted one, so it gives the same bits at
+the same thread count."""
 
 from __future__ import annotations
 
 import errno
-import math
 import os
-import time as _time
 import uuid
 from dataclasses import dataclass
 
@@ -18,7 +17,7 @@ from .checkpoint import CheckpointError, load_checkpoint, read_checkpoint_meta, 
 from .output import FrameWriter
 from .simulation import RunSummary
 
-__all__ = ["RunFiles", "run_scene", "frame_times", "output_paths", "check_name", "check_out_dir"]
+__all__ = ["RunFiles", "run_scene", "output_paths", "check_name", "check_out_dir"]
 
 
 @dataclass
@@ -72,16 +71,6 @@ def output_paths(out_dir: str, name: str) -> tuple:
             os.path.join(out_dir, f"{name}.checkpoint.h5"))
 
 
-def frame_times(k_done: int, until: float, fps: float) -> list:
-    """(k, t) of the frames after frame k_done up to `until`: t = k/fps, and `until` itself
-    last (k = None) when it is not on that grid."""
-    last = int(math.floor(until * fps + 1e-9))
-    out = [(k, k / fps) for k in range(k_done + 1, last + 1)]
-    if (last / fps) < until * (1.0 - 1e-12) and (not out or out[-1][1] < until):
-        out.append((None, until))
-    return out
-
-
 def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
               fps: float | None = None, out_dir: str = "mlsrk_out", threads: int | None = None,
               progress: bool = True, checkpoint_every: int | None = None,
@@ -96,7 +85,6 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
     checked before any file is touched (the output folder is created only then); another
     run writing the same results holds its lock and makes this one refuse."""
     from . import _validate
-    from .simulation import MAX_FRAMES
 
     resolution = _validate.positive("resolution", resolution)
     if until is not None:
@@ -144,8 +132,7 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
     until = float(scene.end_time if until is None else until)
 
     sim = scene.build(resolution=resolution, threads=threads)
-    if fields is not None:
-        sim._check_fields(fields)
+    frame = sim.frame_bytes(fields)  # checks the field names
     run_id = uuid.uuid4().hex
     if meta0 is not None:
         load_checkpoint(sim, ckpt)  # checks every array before the simulation takes it
@@ -165,71 +152,36 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
     sim.check_scene()
     if until <= sim.time * (1 + 1e-12):
         raise ValueError(f"end time {until} s is not after the current time {sim.time} s")
-    sim._check_until(until, "end time")
-    k_done = meta0["frame_index"] if meta0 is not None else 0
-    todo = frame_times(k_done, until, fps)
-    if len(todo) > MAX_FRAMES:
-        raise ValueError(f"fps={fps!r} up to until={until!r} s makes {len(todo)} frames, more "
-                         f"than {MAX_FRAMES}; lower the fps")
+    todo = sim.frame_times(until, fps)  # checks the time and frame budgets
     from .output import check_disk_space
     os.makedirs(out_dir, exist_ok=True)
-    frame = sim._frame_bytes(fields)
     check_disk_space(results, frame * (len(todo) + 1) + 2 * frame * 2, what="run's results "
                      f"({len(todo)} frames) and checkpoint")
 
-    attributes = {**sim.describe(), "scene": scene.describe(), "fps": fps,
-                  "resolution": resolution, "run_id": run_id}
+    attributes = {"scene": scene.describe(), "fps": fps, "resolution": resolution,
+                  "run_id": run_id}
     if meta0 is not None:
-        frames_written = meta0["frames_written"]
-        writer = FrameWriter.reopen(results, keep_frames=frames_written)
+        output = FrameWriter.reopen(results, keep_frames=meta0["frames_written"])
         log(f"mlsrk: resuming '{scene.name}' from {ckpt} at t = {sim.time:.6g} s, step "
-            f"{sim.steps}, frame {frames_written}")
+            f"{sim.steps}, frame {meta0['frames_written']}")
     else:
-        writer = FrameWriter(results, sim.dim, attributes=attributes)
-        try:
-            sim._write_frame(writer, fields)
-        except BaseException:
-            writer.abort()
-            raise
+        output = results
     log(f"mlsrk: scene '{scene.name}', {sim.num_particles} particles, {sim.dim}D, "
         f"{sim.threads} threads, spacing {sim.spacing:.4g} m, until t = {until:g} s")
 
-    def meta(k):
-        return {"scene": scene.name, "scene_file": scene.file, "resolution": resolution,
-                "fps": fps, "frame_index": k, "frames_written": writer.num_frames,
-                "results": os.path.basename(results), "run_id": run_id}
+    k_done = meta0["frame_index"] if meta0 is not None else 0
 
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=len(todo), unit="frame", desc=scene.name, leave=True,
-                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} frames "
-                              "[{elapsed}<{remaining}{postfix}]")
-    steps0, t0, wall0 = sim.steps, sim.time, _time.perf_counter()
-    sim.reset_timings()
-    k = k_done
-    try:
-        for i, (kk, t) in enumerate(todo):
-            sim._solver.advance(t)
-            sim._write_frame(writer, fields)
-            k = kk if kk is not None else k
-            last = i == len(todo) - 1
-            if last or (every and writer.num_frames % every == 0):
-                save_checkpoint(sim, ckpt, meta(k))
-            if bar is not None:
-                bar.set_postfix_str(f"t={sim.time:.3f}s, {sim.steps - steps0} steps")
-                bar.update(1)
-    except BaseException:
-        if bar is not None:
-            bar.close()
-        try:
-            writer.close()
-        except OSError:
-            pass  # the error that stopped the run is the one to report
-        raise
-    if bar is not None:
-        bar.close()
-    writer.close()
-    summary = RunSummary(sim.steps - steps0, len(todo), _time.perf_counter() - wall0,
-                         sim.time - t0, sim.timings, results)
+    def checkpoint(sim, event):
+        """Every `every` frames and after the last: the state and where the run is."""
+        nonlocal k_done
+        k_done = event.index if event.index is not None else k_done
+        if event.last or (every and event.frames_written % every == 0):
+            save_checkpoint(sim, ckpt, {
+                "scene": scene.name, "scene_file": scene.file, "resolution": resolution,
+                "fps": fps, "frame_index": k_done, "frames_written": event.frames_written,
+                "results": os.path.basename(results), "run_id": run_id})
+
+    t0 = sim.time
+    summary = sim.run(until, fps=fps, output=output, fields=fields, on_frame=checkpoint,
+                      attributes=attributes, progress=scene.name if progress else False)
     return RunFiles(results, ckpt, summary, None if meta0 is None else t0)

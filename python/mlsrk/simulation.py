@@ -41,6 +41,16 @@ class ParticleGroup:
     shape: object = None
 
 
+@dataclass(frozen=True)
+class FrameEvent:
+    """What Simulation.run tells its on_frame callback after each frame."""
+
+    index: int | None    # k of t = k/fps; None for `until` off the frame grid
+    time: float          # s
+    frames_written: int  # frames the output holds (0 without output)
+    last: bool
+
+
 @dataclass
 class RunSummary:
     steps: int
@@ -678,41 +688,68 @@ class Simulation:
         until = self._check_until(until)
         return self._solver.advance(until)
 
-    def run(self, until: float, *, fps: float = 30.0, output: str | None = None,
-            progress: bool = True, fields=None) -> RunSummary:
-        """Runs to time `until` (s), writing a frame every 1/fps s (and at t = now) to the
-        HDF5 file `output` if given. Frames are flushed as they are written.
+    def frame_times(self, until: float, fps: float) -> list:
+        """(k, t) of the frames run(until, fps) writes after the current time: frame k at
+        t = k/fps exactly (k counted from t = 0, whatever the current time, so that a run
+        resumed from a checkpoint makes the same advance() calls as one never stopped),
+        then `until` itself (k = None) when it is not on that grid. Checks until and fps
+        (at most MAX_FRAMES frames)."""
+        fps = _validate.positive("fps", fps)
+        until = self._check_until(until)
+        t0 = self.time
+        if not until > t0:
+            raise ValueError(f"until must be after the current time {t0!r} s, got {until!r}")
+        first = int(math.floor(t0 * fps + 1e-9)) + 1
+        last = int(math.floor(until * fps + 1e-9))
+        if last - first + 1 > MAX_FRAMES:
+            raise ValueError(f"fps={fps!r} from t = {t0:g} s to until={until!r} s makes "
+                             f"{last - first + 1} frames, more than MAX_FRAMES={MAX_FRAMES}; "
+                             f"lower fps")
+        out = [(k, k / fps) for k in range(first, last + 1)]
+        if (last / fps) < until * (1.0 - 1e-12) and (not out or out[-1][1] < until):
+            out.append((None, until))
+        return out
+
+    def run(self, until: float, *, fps: float = 30.0, output=None, progress: bool | str = True,
+            fields=None, on_frame=None, attributes: dict | None = None) -> RunSummary:
+        """Runs to time `until` (s), writing a frame at each time of frame_times(until, fps)
+        (k/fps, counted from t = 0) to `output` if given. The one run loop: the command
+        line's runner (checkpoints, resume) runs through it.
+
+        output: None, the path of a new HDF5 results file (written with a frame at the
+        current time first; its attributes are describe() plus `attributes`), or an open
+        mlsrk.output.FrameWriter (e.g. FrameWriter.reopen of a run being resumed: frames
+        are appended, a frame at the current time first only if it holds none); run()
+        closes it. Frames are flushed as they are written.
+        on_frame: called as on_frame(sim, event) after each frame of frame_times, event a
+        FrameEvent (grid index k or None, time, frames written so far, last or not), e.g.
+        to save checkpoints. progress: show a progress bar (a string labels it).
 
         Everything is checked before `output` is touched (until after the current time,
         fps, field names, frame and step counts, the output folder); an existing file is
         replaced only once the new one holds its first frame, and a file another process
         is writing is refused (see mlsrk.output.FrameWriter)."""
-        self.check_scene()
-        fps = _validate.positive("fps", fps)
-        until = self._check_until(until)
-        if not until > self.time:
-            raise ValueError(f"until must be after the current time {self.time!r} s, got {until!r}")
+        from .output import FrameWriter, check_disk_space
+
+        writer = output if isinstance(output, FrameWriter) else None
+        try:
+            self.check_scene()
+            times = self.frame_times(until, fps)
+            fields = self._check_fields(fields)
+        except BaseException:
+            if writer is not None:
+                writer.close()  # run() closes the writer it is given, whatever happens
+            raise
         t0 = self.time
-        n_frames = max(1, int(np.floor((until - t0) * fps + 1e-9)))
-        if n_frames > MAX_FRAMES:
-            raise ValueError(f"fps={fps!r} from t = {t0:g} s to until={until!r} s makes {n_frames} "
-                             f"frames, more than MAX_FRAMES={MAX_FRAMES}; lower fps")
-        fields = self._check_fields(fields)
-        times = [t0 + (k + 1) / fps for k in range(n_frames)]
-        if times[-1] < until - 1e-12:
-            times.append(until)
-        else:
-            times[-1] = until
-        writer = None
-        if output is not None:
-            from .output import FrameWriter, check_disk_space
-            check_disk_space(output, self._frame_bytes(fields) * (len(times) + 1))
-            writer = FrameWriter(output, self.dim, attributes=self.describe())
+        if output is not None and writer is None:
+            check_disk_space(output, self.frame_bytes(fields) * (len(times) + 1))
+            writer = FrameWriter(output, self.dim, attributes={**self.describe(),
+                                                               **(attributes or {})})
         bar = None
         steps0, wall0 = self.steps, _time.perf_counter()
         self._solver.reset_timings()
         try:
-            if writer is not None:
+            if writer is not None and writer.num_frames == 0:
                 try:
                     self._write_frame(writer, fields)
                 except BaseException:
@@ -721,13 +758,19 @@ class Simulation:
                     raise
             if progress:
                 from tqdm import tqdm
-                bar = tqdm(total=len(times), unit="frame", desc="mlsrk", leave=True)
-            for t in times:
+                bar = tqdm(total=len(times), unit="frame", leave=True,
+                           desc=progress if isinstance(progress, str) else "mlsrk",
+                           bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} "
+                                      "frames [{elapsed}<{remaining}{postfix}]")
+            for i, (k, t) in enumerate(times):
                 self._solver.advance(t)
                 if writer is not None:
                     self._write_frame(writer, fields)
+                if on_frame is not None:
+                    on_frame(self, FrameEvent(k, self.time, 0 if writer is None else
+                                              writer.num_frames, i == len(times) - 1))
                 if bar is not None:
-                    bar.set_postfix(t=f"{self.time:.3f}s", steps=self.steps - steps0)
+                    bar.set_postfix_str(f"t={self.time:.3f}s, {self.steps - steps0} steps")
                     bar.update(1)
         except BaseException:
             if bar is not None:
@@ -740,10 +783,12 @@ class Simulation:
             raise
         if bar is not None:
             bar.close()
+        path = None
         if writer is not None:
+            path = writer.path
             writer.close()
         return RunSummary(self.steps - steps0, len(times), _time.perf_counter() - wall0,
-                          self.time - t0, self.timings, output)
+                          self.time - t0, self.timings, path)
 
     def field_names(self) -> list:
         """Names of the per-particle fields a results file of this simulation can hold
@@ -766,9 +811,10 @@ class Simulation:
                              f"{', '.join(known)}")
         return fields
 
-    def _frame_bytes(self, fields) -> int:
-        """Estimated bytes of one frame (points, cells and the fields; vectors stored with
-        3 components)."""
+    def frame_bytes(self, fields=None) -> int:
+        """Estimated bytes of one frame of a results file (points, cells and the fields,
+        vectors stored with 3 components), for disk-space checks."""
+        fields = self._check_fields(fields)
         comps = {"scalar": 1, "vector": 3, "matrix": 9, "phases": _materials.MAX_PHASES}
         size = {f["frame_name"]: comps[f["shape"]] * np.dtype(f["dtype"]).itemsize / 8
                 for f in _fields.CORE_FIELDS if f["frame_name"]}
@@ -814,8 +860,61 @@ class Simulation:
         }
 
     # ---- checkpoints -----------------------------------------------------------------
+    def state(self) -> dict:
+        """A copy of the whole evolving state (what a checkpoint holds; the scene
+        description is rebuilt from the scene): time, steps, the phase field's stability
+        estimate, every state field of the core's table in storage order (mlsrk.fields;
+        the order decides summation order, so keeping it makes a restart bit-identical at
+        the same thread count) and the colliders' centres."""
+        s = self._solver
+        n_col = len(self._colliders)
+        return {
+            "time": float(s.time), "steps": int(s.steps),
+            "phase_field_laplacian_radius": float(s.phase_field_laplacian_radius),
+            "particles": {name: np.array(getattr(s, name)) for name in _fields.STATE_FIELDS},
+            "collider_centers": np.array([np.asarray(s.collider(k).center) for k in range(n_col)],
+                                         dtype=np.float64).reshape(n_col, self.dim),
+        }
+
+    def set_state(self, state: dict, check=None) -> None:
+        """Restores a state() of a simulation built from the same scene. Every array's
+        shape and dtype is checked first (ValueError naming it), then check(particles)
+        runs if given (checkpoint.load_checkpoint checks the values there): on any error
+        nothing changes."""
+        s = self._solver
+        parts = state["particles"]
+        for name in _fields.STATE_FIELDS:
+            view = getattr(s, name)
+            d = parts.get(name)
+            if d is None:
+                raise ValueError(f"state: particles/{name} is missing")
+            if d.shape != view.shape or d.dtype != view.dtype:
+                raise ValueError(f"particles/{name} has shape {d.shape} {d.dtype}, the "
+                                 f"simulation {view.shape} {view.dtype}")
+        centers = np.asarray(state["collider_centers"])
+        if centers.ndim != 2 or len(centers) != len(self._colliders) or \
+                (len(centers) and centers.shape[1] != self.dim) or not np.all(np.isfinite(centers)):
+            raise ValueError(f"state has {len(centers)} colliders of shape {centers.shape}, the "
+                             f"simulation {len(self._colliders)}")
+        t, radius = float(state["time"]), float(state["phase_field_laplacian_radius"])
+        if not math.isfinite(t) or not math.isfinite(radius):
+            raise ValueError(f"state: time {t!r}, phase_field_laplacian_radius {radius!r}")
+        if check is not None:
+            check(parts)
+        for name in _fields.STATE_FIELDS:
+            getattr(s, name)[...] = parts[name]
+        for k, c in enumerate(centers):
+            col = s.collider(k)
+            col.center = c
+            s.set_collider(k, col)
+        s.set_time(t)
+        s.set_steps(int(state["steps"]))
+        self._sync_phase_field()
+        s.phase_field_laplacian_radius = radius
+        self._scene_checked = False
+
     def save_checkpoint(self, path, meta: dict | None = None) -> str:
-        """Saves the evolving state (every particle array, time, steps, collider
+        """Saves the evolving state (state(): every particle array, time, steps, collider
         positions) to HDF5 `path`; see mlsrk.checkpoint."""
         from .checkpoint import save_checkpoint
         return save_checkpoint(self, path, meta)
