@@ -49,7 +49,8 @@ class Fluid:
 
     @property
     def sound_speed(self) -> float:
-        return (self.bulk_modulus / self.density) ** 0.5
+        """√(K/ρ) (m/s), the core's."""
+        return self.to_core().sound_speed()
 
     def to_core(self) -> "_core.MaterialParams":
         p = _core.MaterialParams()
@@ -94,7 +95,8 @@ class NeoHookean:
 
     @property
     def sound_speed(self) -> float:
-        return ((self.lam + 2.0 * self.mu) / self.density) ** 0.5
+        """√((λ + 2μ)/ρ) (m/s), the core's."""
+        return self.to_core().sound_speed()
 
     def to_core(self) -> "_core.MaterialParams":
         p = _core.MaterialParams()

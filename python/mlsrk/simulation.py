@@ -515,61 +515,18 @@ class Simulation:
     def set_hydrostatic(self, group: ParticleGroup | None = None) -> None:
         """Starts fluid particles (of `group`, or all) in hydrostatic equilibrium under
         gravity: p = ρ|g|(h_top − h) with h the height against gravity and h_top half a
-        spacing above the group's highest particle; J follows from the equation of state.
-        Saves the acoustic transient of a column released from p = 0."""
-        g = np.asarray(self.gravity)
-        gn = np.linalg.norm(g)
-        if gn == 0:
+        spacing above the group's highest particle; J follows from the equation of state
+        (with fluid_pressure="number_density" the group is compressed along gravity
+        instead; the core's hydrostatic.hpp). Saves the acoustic transient of a column
+        released from p = 0."""
+        if not np.any(np.asarray(self.gravity)):
             return
-        if self.params.fluid_pressure == "number_density":
-            self._compress_hydrostatic(g, gn, group)
-            return
-        up = -g / gn
         groups = self._groups if group is None else [group]
         where = np.empty(self.num_particles, dtype=np.int64)
         where[self.ids] = np.arange(self.num_particles)
-        F = self.F
         for grp in groups:
-            m = self.materials[grp.material_index]
-            if not isinstance(m, Fluid):
-                continue
-            k = where[grp.ids]
-            h = self.positions[k] @ up
-            p = m.density * gn * (h.max() + 0.5 * self.spacing - h)
-            J = (1.0 + m.gamma * p / m.bulk_modulus) ** (-1.0 / m.gamma)
-            F[k] = (J ** (1.0 / self.dim))[:, None, None] * np.eye(self.dim)
-
-    def _compress_hydrostatic(self, g, gn, group) -> None:
-        """set_hydrostatic for fluid_pressure="number_density", where J is a function of
-        the positions: each fluid group is compressed along gravity, h → h_0 + ∫ J_geo dh,
-        so that its number-density J is the hydrostatic one. The number density answers a
-        compression δ of the lattice with κ δ (number_density.hpp), so the geometric
-        compression is 1 − J_geo = (1 − J)/κ."""
-        up = -g / gn
-        groups = self._groups if group is None else [group]
-        where = np.empty(self.num_particles, dtype=np.int64)
-        where[self.ids] = np.arange(self.num_particles)
-        _, kappa = _core.number_density_constants(self.dim, self.spacing,
-                                                  self.params.kernel_scale * self.spacing)
-        x = self.positions
-        for grp in groups:
-            m = self.materials[grp.material_index]
-            if not isinstance(m, Fluid):
-                continue
-            k = where[grp.ids]
-            h = x[k] @ up
-            top, bottom = h.max() + 0.5 * self.spacing, h.min() - 0.5 * self.spacing
-            # J_geo(h) on a fine grid, integrated from the bottom (trapezoids)
-            s = np.linspace(bottom, top, 2001)
-            p = m.density * gn * (top - s)
-            J = (1.0 + m.gamma * p / m.bulk_modulus) ** (-1.0 / m.gamma)
-            J_geo = 1.0 - (1.0 - J) / kappa
-            height = np.concatenate([[0.0], np.cumsum(0.5 * (J_geo[1:] + J_geo[:-1]) * np.diff(s))])
-            h_new = bottom + np.interp(h, s, height)
-            x[k] += (h_new - h)[:, None] * up[None, :]
-            # the rate-form J of the free-surface rows (number_density.hpp) starts there too
-            Jk = np.interp(h, s, J)
-            self.F[k] = (Jk ** (1.0 / self.dim))[:, None, None] * np.eye(self.dim)
+            if isinstance(self.materials[grp.material_index], Fluid):
+                self._solver.set_hydrostatic(where[grp.ids], grp.material_index, list(self.gravity))
 
     def add_collider(self, shape, *, contact: str = "slip", friction: float = 0.0, velocity=None,
                      inside: bool = False, name: str | None = None) -> int:
@@ -1035,35 +992,11 @@ class Simulation:
         return np.sum(np.cross(x, mu), axis=0)
 
     def elastic_energy(self) -> float:
-        """Σ V0 ψ(F_e): Neo-Hookean ψ = μ/2 (tr FᵀF − d) − μ log J + λ/2 log² J; fluid
-        ψ = K/γ [(J^{1−γ} − 1)/(γ − 1) + J − 1] (the EOS's potential); Snow fixed-corotated
-        with hardening, Sand/VonMises μ‖ε‖² + λ/2 tr²ε on the Hencky strain of F_e; mixtures
-        with each particle's mixed parameters (a Python loop: diagnostics only)."""
-        F, V0, mat = self.F, self.rest_volumes, self.material_ids
-        J = np.linalg.det(F)
-        total = 0.0
-        for k, m in enumerate(self.materials):
-            sel = mat == k
-            if not np.any(sel):
-                continue
-            Jk = J[sel]
-            if isinstance(m, Mixture):
-                c = self._solver.concentrations[sel]
-                Jp = self.plastic_J[sel]
-                psi = np.array([_mixed_energy(m, c[i], F[sel][i], Jp[i], self.dim)
-                                for i in range(int(np.sum(sel)))])
-            elif isinstance(m, PLASTIC):
-                psi = _core.energy_density(m.to_core(), np.ascontiguousarray(F[sel]),
-                                           np.ascontiguousarray(self.plastic_J[sel]))
-            elif isinstance(m, NeoHookean):
-                tr = np.einsum("nij,nij->n", F[sel], F[sel])
-                lj = np.log(Jk)
-                psi = 0.5 * m.mu * (tr - self.dim) - m.mu * lj + 0.5 * m.lam * lj ** 2
-            else:
-                g = m.gamma
-                psi = m.bulk_modulus / g * ((Jk ** (1 - g) - 1) / (g - 1) + Jk - 1)
-            total += float(np.sum(V0[sel] * psi))
-        return total
+        """Σ V0 ψ(F_e) with each particle's (mixed) parameters: Neo-Hookean ψ = μ/2 (tr FᵀF −
+        d) − μ log J + λ/2 log² J; fluid ψ = K/γ [(J^{1−γ} − 1)/(γ − 1) + J − 1] (the EOS's
+        potential); Snow fixed-corotated with hardening, Sand/VonMises μ‖ε‖² + λ/2 tr²ε on
+        the Hencky strain of F_e (the core's energy.hpp and material.hpp)."""
+        return float(self._solver.elastic_energy())
 
     def gravitational_energy(self) -> float:
         return float(-np.sum(self.masses * (self.positions @ np.asarray(self.gravity))))
@@ -1100,16 +1033,3 @@ Simulation.__init__.__signature__ = _signature()
 Simulation.__doc__ += "".join(
     f"\n    {name}: {row['doc']} ({row['unit'] + ', ' if row['unit'] else ''}{row['range']}; "
     f"default {row['default']!r})." for name, row in SOLVER_PARAMETERS.items() if name != "spacing")
-
-
-def _mixed_energy(m: Mixture, c, F, Jp, dim) -> float:
-    p = _core.mix_params(m.to_core(range(m.num_phases)), [ph.to_core() for ph in m.phases], list(c))
-    F = np.ascontiguousarray(F[None])
-    if isinstance(m.kind_material, PLASTIC):
-        return float(_core.energy_density(p, F, np.array([Jp]))[0])
-    J = float(np.linalg.det(F[0]))
-    if isinstance(m.kind_material, NeoHookean):
-        lj = np.log(J)
-        return 0.5 * p.mu * (float(np.sum(F * F)) - dim) - p.mu * lj + 0.5 * p.lambda_ * lj ** 2
-    g = p.gamma
-    return p.bulk_modulus / g * ((J ** (1 - g) - 1) / (g - 1) + J - 1)

@@ -95,6 +95,27 @@ inline double fluid_pressure(const MaterialParams& p, double J) {
   return p.tension ? pressure : std::max(pressure, 0.0);
 }
 
+// The equation of state solved for J: the volume ratio at which a fluid carries
+// `pressure` (≥ 0), J = (1 + γ p / K)^(−1/γ).
+inline double fluid_J_at_pressure(const MaterialParams& p, double pressure) {
+  return std::pow(1.0 + p.gamma * pressure / p.bulk_modulus, -1.0 / p.gamma);
+}
+
+// The potential of the equation of state per unit rest volume, ψ(J) with p = −dψ/dJ:
+// ψ = K/γ [(J^{1−γ} − 1)/(γ − 1) + J − 1] (γ = 1: K (J − 1 − log J)).
+inline double fluid_energy_density(const MaterialParams& p, double J) {
+  const double g = p.gamma;
+  const double shape = g == 1.0 ? -std::log(J) : (std::pow(J, 1.0 - g) - 1.0) / (g - 1.0);
+  return p.bulk_modulus / g * (shape + J - 1.0);
+}
+
+// Neo-Hookean ψ(F) = μ/2 (tr FᵀF − d) − μ log J + λ/2 log² J (the stress of cauchy_stress).
+template <int Dim>
+inline double neo_hookean_energy_density(const MaterialParams& p, const Mat<Dim>& F) {
+  const double lj = std::log(F.determinant());
+  return 0.5 * p.mu * (F.squaredNorm() - Dim) - p.mu * lj + 0.5 * p.lambda * lj * lj;
+}
+
 // Snow's hardening factor exp(ξ (1 − J_p)) is clamped to [kSnowHardMin, kSnowHardMax] so
 // that compacted snow does not become arbitrarily stiff (Δt) and torn snow keeps some
 // strength, as in common MPM snow codes (e.g. taichi's mpm128).
@@ -140,6 +161,14 @@ inline double plastic_energy_density(const MaterialParams& p, const Mat<Dim>& Fe
   Vec<Dim> eps;
   for (int k = 0; k < Dim; ++k) eps[k] = std::log(std::max(s.sigma[k], kHenckyFloor));
   return p.mu * eps.squaredNorm() + 0.5 * p.lambda * eps.sum() * eps.sum();
+}
+
+// Elastic energy per unit rest volume of any material (F the elastic part F_e).
+template <int Dim>
+inline double energy_density(const MaterialParams& p, const Mat<Dim>& F, double Jp = 1.0) {
+  if (p.kind == MaterialKind::Fluid) return fluid_energy_density(p, F.determinant());
+  if (p.kind == MaterialKind::NeoHookean) return neo_hookean_energy_density<Dim>(p, F);
+  return plastic_energy_density<Dim>(p, F, Jp);
 }
 
 // σ = σ_e(F_e) + σ_v(L). F is the elastic part F_e; J_rest = J_p J_r is the volume ratio of

@@ -1,6 +1,7 @@
 // Bindings for the constitutive building blocks of plasticity (svd.hpp,
 // return_mapping.hpp, mixture.hpp), vectorized over particles, for tests and diagnostics:
-// mlsrk._core.signed_svd, return_mapping, yield_function, energy_density, mix_params.
+// mlsrk._core.signed_svd, return_mapping, yield_function, energy_density,
+// fluid_J_at_pressure, mix_params.
 #include <pybind11/stl.h>
 
 #include "mlsrk/mixture.hpp"
@@ -87,8 +88,17 @@ py::array_t<double> energy_dim(const MaterialParams& p, const DoubleArray& Fa, c
   auto F = matrices_from<Dim>(Fa, "F");
   auto Jp = scalars_from(Ja, Fa.shape(0), "Jp");
   std::vector<double> out(F.size());
-  for (size_t i = 0; i < F.size(); ++i) out[i] = plastic_energy_density<Dim>(p, F[i], Jp[i]);
+  for (size_t i = 0; i < F.size(); ++i) out[i] = energy_density<Dim>(p, F[i], Jp[i]);
   return py::array_t<double>(out.size(), out.data());
+}
+
+template <int Dim>
+py::array_t<double> stress_dim(const MaterialParams& p, const DoubleArray& Fa, const DoubleArray& Ja) {
+  auto F = matrices_from<Dim>(Fa, "F");
+  auto Jp = scalars_from(Ja, Fa.shape(0), "Jp");
+  std::vector<Mat<Dim>> out(F.size());
+  for (size_t i = 0; i < F.size(); ++i) out[i] = cauchy_stress<Dim>(p, F[i], Mat<Dim>::Zero(), Jp[i]);
+  return matrices_to<Dim>(out);
 }
 
 }  // namespace
@@ -106,7 +116,17 @@ void bind_plasticity(py::module_& m) {
   }, py::arg("material"), py::arg("F"), "≤ 0 inside the yield surface, 0 on it.");
   m.def("energy_density", [](const MaterialParams& p, const DoubleArray& F, const DoubleArray& Jp) {
     return dim_of(F) == 2 ? energy_dim<2>(p, F, Jp) : energy_dim<3>(p, F, Jp);
-  }, py::arg("material"), py::arg("F"), py::arg("Jp"), "Elastic energy per rest volume ψ(F_e) (J/m^d).");
+  }, py::arg("material"), py::arg("F"), py::arg("Jp"), "Elastic energy per rest volume ψ(F_e) of any material (J/m^d).");
+  m.def("cauchy_stress", [](const MaterialParams& p, const DoubleArray& F, const DoubleArray& Jp) {
+    return dim_of(F) == 2 ? stress_dim<2>(p, F, Jp) : stress_dim<3>(p, F, Jp);
+  }, py::arg("material"), py::arg("F"), py::arg("Jp"), "Elastic Cauchy stress σ(F_e) at rest (L = 0), Pa.");
+  m.def("fluid_J_at_pressure", [](const MaterialParams& p, const DoubleArray& pressure) {
+    py::array_t<double> out(pressure.size());
+    auto w = out.mutable_data();
+    for (py::ssize_t i = 0; i < pressure.size(); ++i) w[i] = fluid_J_at_pressure(p, pressure.data()[i]);
+    return out;
+  }, py::arg("material"), py::arg("pressure"),
+     "The equation of state solved for J: the volume ratio at which a fluid carries `pressure` (Pa).");
   m.def("mix_params", [](const MaterialParams& mix, const std::vector<MaterialParams>& materials,
                          const std::vector<double>& c) {
     if (c.size() != static_cast<size_t>(kMaxPhases))

@@ -7,6 +7,8 @@
 #include <optional>
 #include <type_traits>
 
+#include "mlsrk/energy.hpp"
+#include "mlsrk/hydrostatic.hpp"
 #include "mlsrk/solver.hpp"
 #include "numpy_util.hpp"
 
@@ -205,7 +207,27 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def("set_collider", [](S& s, int k, const Collider<Dim>& c) { s.colliders().at(k) = c; })
       .def_property_readonly("force", [](py::object self) { return view_of<double>(self.cast<S&>().force(), self); })
       .def_property_readonly("lumped_mass", [](py::object self) { return scalar_view(self.cast<S&>().lumped_mass(), self); })
-      .def_property_readonly("pressure", [](py::object self) { return scalar_view(self.cast<S&>().pressure(), self); });
+      .def_property_readonly("pressure", [](py::object self) { return scalar_view(self.cast<S&>().pressure(), self); })
+      .def("elastic_energy", [](const S& s) { return elastic_energy<Dim>(s.particles(), s.materials()); },
+           "Σ V0 ψ(F_e) with each particle's (mixed) parameters (energy.hpp).")
+      .def("set_hydrostatic", [](S& s, const std::vector<Index>& rows, int material,
+                                 const std::vector<double>& gravity) {
+             const MaterialParams& m = s.materials().at(material);
+             if (m.kind != MaterialKind::Fluid || m.phases != 0)
+               throw py::value_error("set_hydrostatic: material " + std::to_string(material) +
+                                     " is not a fluid");
+             for (Index r : rows)
+               if (r < 0 || r >= s.particles().size()) throw py::value_error("set_hydrostatic: row out of range");
+             const double h = s.params().spacing;
+             if (s.params().number_density) {
+               double C, kappa;
+               number_density_constants<Dim>(h, s.params().kernel_scale * h, C, kappa);
+               compress_hydrostatic<Dim>(s.particles(), rows, m, vec_from<Dim>(gravity, "gravity"), h, kappa);
+             } else {
+               set_hydrostatic<Dim>(s.particles(), rows, m, vec_from<Dim>(gravity, "gravity"), h);
+             }
+           }, py::arg("rows"), py::arg("material"), py::arg("gravity"),
+           "Hydrostatic start of the fluid particles `rows` (storage rows) of `material` (hydrostatic.hpp).");
   bind_state_views<Dim>(cls);
 
   py::class_<Collider<Dim>>(m, (std::string("Collider") + std::to_string(Dim) + "d").c_str())
