@@ -1,4 +1,4 @@
-"""Throughput of the two core passes of every time step (DESIGN.md §4, step 1):
+"""Throughput of the two core passes of every time step (docs/design.md §9, passes 1–3):
 neighbor build (cell grid + CSR neighbor lists) and the MLSRK correction (b and ∂b per
 particle), in particles per second, against the particle count N.
 

@@ -34,7 +34,7 @@ Five measurements per φ, all on a sticky (rough) floor:
   the flowing flanks end lower than the material's friction would hold them (a heap
   compacted vertically by 1.7 has tan θ / 1.7). The slump above loses area the same way
   (−19 % by 1.5 s at dx = 0.005).
-  Looked into since (2D, φ = 30°, dx = 0.01; figures in benchmarks/out/sand_compaction.txt):
+  Looked into since (2D, φ = 30°, dx = 0.01; measured with temporary diagnostics at c74c3da):
   the compaction is particle pairing where the sand flowed, a zero-energy mode of the nodal MLS gradient
   (a velocity alternating from particle to particle moves neighbors together: for the cubic
   B-spline at a = Δx, u^h(x_i) = ±u/3 while ∇u^h(x_i) = 0, so F does not see it). In a

@@ -7,7 +7,7 @@ Simulation", ACM TOG 39(6), SIGGRAPH Asia 2020; the talk's "Galton Board" slide,
 and with volume correction). Splitting and merging the stream at every peg accumulates
 error in the deformation gradient, so the volume the particles occupy drifts away from
 the volume the material law believes it has; the correction relaxes J toward the volume
-estimated from the particle configuration (DESIGN.md §2).
+estimated from the particle configuration (docs/design.md §9, pass 2).
 
 Printed per run, at the start and at the end:
   Σ V       the solver's particle volumes, V_i = V0_i J_i;
@@ -84,7 +84,7 @@ def configuration(x: np.ndarray, V0: np.ndarray, a: float) -> tuple[float, float
     positions alone (independently of the solver).
 
     Occupied volume: Σ V0 times the mean of V_i / V0_i = 1 / Σ_j V0_j W_ij (W: the product
-    of cubic B-splines of DESIGN.md §1 over a^d) over the particles with a full
+    of cubic B-splines of docs/design.md §1 over a^d) over the particles with a full
     neighborhood: at least 3^d neighbors in the support (a lattice has 3^d) and a
     normalized first moment |Σ W r| / Σ W below 0.1 a (about 0.47 a at a flat surface).
     Spray: particles with fewer than d + 1 neighbors, too few to carry a linear basis."""

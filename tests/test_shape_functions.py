@@ -1,4 +1,4 @@
-"""MLSRK shape functions (DESIGN.md §1) checked against their defining properties.
+"""MLSRK shape functions (docs/design.md §1) checked against their defining properties.
 
 Identities: Σ N_i = 1 and Σ ∇N_i = 0 (any ε); Σ N_i x_i = x and Σ ∇N_i ⊗ x_i = I (ε = 0).
 Other references: finite differences of N in the evaluation point, explicit ghost copies
@@ -155,7 +155,7 @@ def test_linear_consistency(d, kind, at):
 
 @pytest.mark.parametrize("d", DIMS)
 def test_regularization_breaks_linearity_only_slightly(d):
-    """ε > 0 costs exact linear consistency, by an amount of order ε (DESIGN.md §1 quotes
+    """ε > 0 costs exact linear consistency, by an amount of order ε (docs/design.md §1 quotes
     2e-3 to 4e-3 for ε = 1e-3 on a jittered lattice); ε = 0 is exact."""
     x, V, a, lo, hi = particle_set("jittered", d)
     points = evaluation_points(d, lo, hi, 100)

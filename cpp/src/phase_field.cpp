@@ -88,7 +88,7 @@ void PhaseField<Dim>::prepare(const PhaseFieldContext<Dim>& ctx) {
 template <int Dim>
 void PhaseField<Dim>::weights(const PhaseFieldParams& /*p*/, const PhaseFieldContext<Dim>& ctx) {
   // w_i = V0_i, the particle's rest volume, in place of the row sum Σ_j N_i(x_j) V_j of
-  // DESIGN.md (equal on a uniform set, ≈ V_i = J V0_i in general): a constant weight makes
+  // the talk's spec (equal on a uniform set, ≈ V_i = J V0_i in general): a constant weight makes
   // Σ_i V0_i c_ik, the amount of each phase, exact to round-off while particles move and
   // compress. With the row sum it conserved only between two moves: measured, a sand
   // block beside water (the README example) lost 2.5 % of its water phase by t = 0.2 s as

@@ -92,12 +92,6 @@ void Solver<Dim>::add_particles(const std::vector<Vec<Dim>>& x, const std::vecto
 }
 
 template <int Dim>
-MaterialParams Solver<Dim>::particle_params(Index i) const {
-  const MaterialParams& mat = materials_[p_.material[i]];
-  return mat.phases > 0 ? mix_params(mat, materials_, p_.c[i]) : mat;
-}
-
-template <int Dim>
 int Solver<Dim>::add_collider(const Collider<Dim>& c) {
   colliders_.push_back(c);
   return static_cast<int>(colliders_.size()) - 1;
@@ -332,7 +326,7 @@ void Solver<Dim>::volume_pass() {
       nd_share_[i] = weight;
     }
     if (mat.volume_relaxation > 0.0) {
-      // Volume correction (DESIGN.md §2): V_i = V0_i / Σ_j V0_j W_ij, W = Φ/a^d (that is
+      // Volume correction (docs/design.md §9, pass 2): V_i = V0_i / Σ_j V0_j W_ij, W = Φ/a^d (that is
       // 1/Σ_j W_ij for equal volumes, and right for mixed rest volumes too).
       double sum = 0.0;
       Vec<Dim> first = Vec<Dim>::Zero();

@@ -1,4 +1,4 @@
-// MLSRK correction (DESIGN.md §1): b solves M b = e0 for an independently assembled M,
+// MLSRK correction (docs/design.md §1): b solves M b = e0 for an independently assembled M,
 // ∂b matches central finite differences of b (also where the conditioning guard acts),
 // and the shape functions built from b, ∂b satisfy the consistency identities.
 #include "mlsrk/correction.hpp"

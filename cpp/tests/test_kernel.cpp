@@ -1,4 +1,4 @@
-// Cubic B-spline kernel (DESIGN.md §1): hand values of B and Φ, derivatives against
+// Cubic B-spline kernel (docs/design.md §1): hand values of B and Φ, derivatives against
 // central finite differences, normalization ∫B = 1 and ∫Φ = 1 in 2D and 3D.
 #include "mlsrk/kernel.hpp"
 

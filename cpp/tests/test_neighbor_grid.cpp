@@ -1,4 +1,4 @@
-// Neighbor grid (DESIGN.md §1): lists equal brute force on random sets in 2D and 3D, with
+// Neighbor grid (docs/design.md §1): lists equal brute force on random sets in 2D and 3D, with
 // and without periodic axes, in the dense and the hashed storage, for queries other than
 // the particles, and with points exactly at cell faces and exactly at the search radius.
 #include "mlsrk/neighbor_grid.hpp"
@@ -95,7 +95,7 @@ bool compare_with_brute_force(const PeriodicBox<Dim>& box, const std::vector<Vec
   return hashed;
 }
 
-// Symmetric support: j is in row i exactly when i is in row j (DESIGN.md §1).
+// Symmetric support: j is in row i exactly when i is in row j (docs/design.md §1).
 template <int Dim>
 void check_symmetric(const PeriodicBox<Dim>& box, const std::vector<Vec<Dim>>& x, double radius) {
   NeighborGrid<Dim> grid;

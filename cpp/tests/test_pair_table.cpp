@@ -66,7 +66,7 @@ void check_table(double regularization, bool corrected) {
   if (corrected || regularization == 0.0) {
     CHECK(worst_linear < 1e-12);
   } else {
-    // Without the correction ε leaves an error of its own size (spec DESIGN.md §1).
+    // Without the correction ε leaves an error of its own size (docs/design.md §1).
     CHECK(worst_linear > 1e-5);
   }
 }

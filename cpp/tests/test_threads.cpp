@@ -1,4 +1,4 @@
-// Thread-count independence (DESIGN.md §1: all passes are gathers): neighbor lists, b, ∂b
+// Thread-count independence (docs/design.md §1: all passes are gathers): neighbor lists, b, ∂b
 // and the shape-function table are bit-identical for 1 and 2 OpenMP threads.
 #include <cstring>
 #include <random>

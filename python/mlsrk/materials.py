@@ -1,4 +1,4 @@
-"""Materials (DESIGN.md §3), in SI units. Each validates its parameters once, at
+"""Materials (docs/design.md §8), in SI units. Each validates its parameters once, at
 construction, and knows how to describe itself to the C++ core."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""MLSRK shape functions N_i(x) and gradients ∇N_i(x) at arbitrary points (DESIGN.md §1)."""
+"""MLSRK shape functions N_i(x) and gradients ∇N_i(x) at arbitrary points (docs/design.md §1)."""
 
 from __future__ import annotations
 
@@ -54,7 +54,7 @@ def shape_functions(points, positions, volumes, a, regularization=1e-3, *, guard
 
     points: (m, d) evaluation points; positions: (n, d) particle positions (d = 2 or 3);
     volumes: (n,) particle volumes (> 0) or one number; a: kernel scale (length, > 0),
-    support |x_i − x|_k < 2a; regularization: ε ≥ 0 of the moment matrix (DESIGN.md §1),
+    support |x_i − x|_k < 2a; regularization: ε ≥ 0 of the moment matrix (docs/design.md §1),
     0 gives exact linear consistency; guard: ≥ 0, extra regularization that ramps in only
     where a neighborhood is degenerate (collinear, coplanar, isolated), 0 disables it;
     box: ((lo...), (hi...)) and periodic: d booleans, for periodic axes.

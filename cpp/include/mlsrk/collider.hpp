@@ -1,7 +1,7 @@
 #pragma once
 // Colliders given by signed distance (negative inside the obstacle), static or moving
 // with a prescribed velocity, and the velocity conditions they impose on particles in
-// contact (DESIGN.md §4 step 3): sticky, slip, or separating, with Coulomb friction.
+// contact (docs/design.md §6, pass 6 of §9): sticky, slip, or separating, with Coulomb friction.
 #include <algorithm>
 #include <cmath>
 

@@ -1,5 +1,5 @@
 #pragma once
-// MLSRK correction (DESIGN.md §1): moment matrix M(x), coefficient b = M⁻¹h(0) and its
+// MLSRK correction (docs/design.md §1): moment matrix M(x), coefficient b = M⁻¹h(0) and its
 // derivative ∂b/∂x_k = −M⁻¹(∂M/∂x_k)b, cached per evaluation point so that every later
 // pass evaluates N_i and ∇N_i in one gather loop (see shape_pair below).
 #include <limits>
@@ -209,7 +209,7 @@ bool solve_correction(const CorrectionParams& p, const double* msum, const doubl
   return guarded;
 }
 
-// N_i(x) and ∇N_i(x) (DESIGN.md §1) for a particle i at offset r = (x_i − x)/a with
+// N_i(x) and ∇N_i(x) (docs/design.md §1) for a particle i at offset r = (x_i − x)/a with
 // volume V_i, given b and ∂b cached at x. Returns N_i; writes ∇N_i.
 template <int Dim>
 inline double shape_pair(const BasisVec<Dim>& b, const BasisJac<Dim>& db, const Vec<Dim>& r,

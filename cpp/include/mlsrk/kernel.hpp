@@ -1,5 +1,5 @@
 #pragma once
-// Tensor-product cubic B-spline kernel of DESIGN.md §1:
+// Tensor-product cubic B-spline kernel of docs/design.md §1:
 //   Φ(r) = Π_k B(r_k),  B(q) = 2/3 − q² + |q|³/2 (|q| < 1), (2 − |q|)³/6 (1 ≤ |q| < 2).
 // Support is the open box |r_k| < 2; ∫B = 1, so W(x) = Φ(x/a)/a^d is normalized.
 #include <algorithm>

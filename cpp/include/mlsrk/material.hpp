@@ -1,5 +1,5 @@
 #pragma once
-// Constitutive models of DESIGN.md §3. Parameters are in SI units and were validated in
+// Constitutive models of docs/design.md §8. Parameters are in SI units and were validated in
 // Python (python/mlsrk/materials.py) before they reach here.
 #include <algorithm>
 #include <array>

@@ -1,5 +1,5 @@
 #pragma once
-// Concentration-dependent material parameters (DESIGN.md §3). A mixture material lists up
+// Concentration-dependent material parameters (docs/design.md §8). A mixture material lists up
 // to kMaxPhases phase materials of one kind; a particle's parameters are mixed from them
 // with its concentrations c (volume fractions, Σ c = 1):
 //   Linear     q = Σ c_k q_k             (Voigt; the default)

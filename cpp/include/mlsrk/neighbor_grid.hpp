@@ -1,5 +1,5 @@
 #pragma once
-// Uniform cell grid for the kernel's box support (DESIGN.md §1): cells of side ≥ 2a,
+// Uniform cell grid for the kernel's box support (docs/design.md §1): cells of side ≥ 2a,
 // so every neighbor of a point lies in its own cell or the 3^d cells around it.
 // Built by a counting sort over cell buckets in O(N). Cells are stored densely when the
 // particles' bounding box is compact, and in a spatial hash of 2N buckets otherwise

@@ -4,7 +4,7 @@
 // the mirrored entry, velocity gradient, velocity filter).
 //
 // Entry s of row q (evaluation point x_q, neighbor j) holds
-//   N[s] = N_j(x_q),   G[s] = ∇N_j(x_q)   (DESIGN.md §1, docs/design.md §2),
+//   N[s] = N_j(x_q),   G[s] = ∇N_j(x_q)   (docs/design.md §1–2),
 // and mirror[s], the entry of row j whose neighbor is q (the list is symmetric), so that
 // the force on particle i, f_i = −Σ_j σ_j ∇N_i(x_j) V_j, is a gather over row i that
 // reads G[mirror[s]].

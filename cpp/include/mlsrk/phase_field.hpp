@@ -1,5 +1,5 @@
 #pragma once
-// Cahn–Hilliard phase evolution on the particles (DESIGN.md §2, passes 4–5 of §4):
+// Cahn–Hilliard phase evolution on the particles (docs/design.md §10, pass 7 of §9):
 //   ∂c_k/∂t = ∇·(L ∇μ_k),   μ_k = f'(c_k) − κ ∇²c_k − β,   β = (1/K) Σ_l (f'(c_l) − κ ∇²c_l)
 // for K = 2..4 phases. β is the Lagrange multiplier of Σ_k c_k = 1 (Kim 2012, "Phase-field
 // models for multi-component fluid flows", CiCP 12): with one mobility for all phases
@@ -12,7 +12,7 @@
 // (both operators with a consistent O(a²) penalty on the zigzag mode: apply_operator)
 // with the weight w_i = V0_i (the rest volume; see weights() for why not the row sum
 // Σ_j N_i(x_j) V_j). Decision:
-// DESIGN.md writes the f' term as Σ_j N_i(x_j) f'(c_j) V_j; we lump it to w_i f'(c_i),
+// The talk's spec writes the f' term as Σ_j N_i(x_j) f'(c_j) V_j; we lump it to w_i f'(c_i),
 // which makes μ_i exactly ∂E_h/∂c_i / w_i of the discrete free energy
 //   E_h = Σ_i w_i Σ_k f(c_ik) + (κ/2) Σ_j V_j Σ_k |∇c_k(x_j)|²  (+ a zigzag penalty, .cpp),
 // so that dE_h/dt = −Σ_j V_j L_j Σ_k |∇μ_k(x_j)|² ≤ 0 holds exactly in semi-discrete

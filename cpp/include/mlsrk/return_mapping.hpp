@@ -1,5 +1,5 @@
 #pragma once
-// Return mappings of the elastoplastic materials (DESIGN.md §3): given the trial elastic
+// Return mappings of the elastoplastic materials (docs/design.md §8): given the trial elastic
 // deformation F_e (after F ← (I + LΔt) F) and the plastic volume ratio J_p = det F_p,
 // project F_e onto the elastic region and move the difference into F_p. Only J_p is
 // stored (the models need no more of F_p): F_p = F_e^{-1} F is implied.

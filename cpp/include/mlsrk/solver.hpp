@@ -1,5 +1,5 @@
 #pragma once
-// The explicit MLSRK time step (DESIGN.md §4, the talk's Algorithm 1), one function per
+// The explicit MLSRK time step (docs/design.md §9, the talk's Algorithm 1), one function per
 // pass, called in order by step(). The phase field (passes 4–5, phase_field.hpp) runs
 // between the boundary conditions and the F update, only when enabled; the return mapping
 // (plasticity_pass) follows the F update and runs only in scenes with plastic or mixture
@@ -124,8 +124,6 @@ class Solver {
   void phase_field_pass(double dt);
   PhaseFieldContext<Dim> phase_context() const;
   void prepare_neighborhoods();  // passes 1 (neighbors, volumes, correction) alone
-  // Parameters of particle i (mixed from its concentrations for a mixture).
-  MaterialParams particle_params(Index i) const;
   // 7. velocity filter, position update (and the optional blending)
   void filter_pass(double dt);
   void advection_pass(double dt);

@@ -1,4 +1,4 @@
-"""Quick versions of benchmarks/stress.py (issue 7 item 4): scenes built to break the
+"""Stability: quick versions of benchmarks/stress.py: scenes built to break the
 solver stay finite and keep their invariants, and where they do break, the failure is a
 DivergenceError naming the step and the particle ids, never a silent NaN. The scenes are
 the benchmark's own (imported from it), at coarse spacing and short times."""
