@@ -3,6 +3,7 @@
 
 #include "mlsrk/connected_components.hpp"
 #include "mlsrk/fused_correction.hpp"
+#include "mlsrk/material_models.hpp"
 #include "mlsrk/momentum_projection.hpp"
 #include "mlsrk/return_mapping.hpp"
 
@@ -62,11 +63,10 @@ int Solver<Dim>::add_material(const MaterialParams& m) {
   for (int k = 0; k < m.phases; ++k) {
     const int j = m.phase_material[k];
     if (j < 0 || j >= static_cast<int>(materials_.size()) || materials_[j].phases != 0 ||
-        (materials_[j].kind != m.kind &&
-         !(materials_[j].kind == MaterialKind::Fluid && m.kind != MaterialKind::Snow)))
+        !may_join_mixture(m.kind, materials_[j].kind))
       throw std::invalid_argument("mixture phase " + std::to_string(k) +
-                                  ": unknown material, a mixture, or another kind (only Fluid "
-                                  "phases may join a NeoHookean, Sand or VonMises mixture)");
+                                  ": unknown material, a mixture, or a kind that may not join a " +
+                                  material_model(m.kind).name + " mixture (material_models.hpp)");
   }
   materials_.push_back(m);
   plastic_ = plastic_ || m.plastic();

@@ -11,6 +11,7 @@ set(MLSRK_CPP_TESTS
   test_phase_field
   test_solver_params
   test_particle_fields
+  test_material_models
 )
 foreach(name IN LISTS MLSRK_CPP_TESTS)
   add_executable(${name} ${name}.cpp check.hpp lattice.hpp)

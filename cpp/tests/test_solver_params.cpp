@@ -55,19 +55,23 @@ int main() {
   };
   SolverParams q;
   q.blending = 1.5;
-  CHECK_MSG(message(q) == "blending must be in [0, 1], got 1.5", message(q));
+  CHECK_MSG(message(q) == "blending must be in [0.0, 1.0], got 1.5", message(q));
   q = SolverParams{};
   q.cfl = 0.0;
-  CHECK_MSG(message(q) == "cfl must be in (0, 1], got 0", message(q));
+  CHECK_MSG(message(q) == "cfl must be in (0.0, 1.0], got 0.0", message(q));
   q = SolverParams{};
   q.guard = std::numeric_limits<double>::quiet_NaN();
-  CHECK_MSG(message(q) == "guard must be >= 0, got nan", message(q));
+  CHECK_MSG(message(q) == "guard must be >= 0.0, got nan", message(q));
   q = SolverParams{};
   q.kernel_scale = 0.5;
-  CHECK_MSG(message(q).rfind("kernel_scale must be in [0.9, 4], got 0.5 (", 0) == 0, message(q));
+  CHECK_MSG(message(q).rfind("kernel_scale must be in [0.9, 4.0], got 0.5 (", 0) == 0, message(q));
   q = SolverParams{};
   q.reorder_interval = -1;
   CHECK_MSG(message(q) == "reorder_interval must be >= 0, got -1", message(q));
-  CHECK(format_number(0.1) == "0.1" && format_number(1e-3) == "0.001");
+  // Python's repr.
+  for (auto [v, text] : {std::pair{0.1, "0.1"}, {1e-3, "0.001"}, {40.0, "40.0"}, {1e5, "100000.0"},
+                         {1e-5, "1e-05"}, {1e16, "1e+16"}, {-0.0, "-0.0"}, {123.456, "123.456"},
+                         {2.5e-2, "0.025"}, {1.0 / 3.0, "0.3333333333333333"}})
+    CHECK_MSG(format_number(v) == text, format_number(v) + " for " + text);
   return mlsrk::test::report("test_solver_params");
 }

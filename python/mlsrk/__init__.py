@@ -15,7 +15,10 @@ from . import _core  # noqa: E402
 from ._core import DivergenceError
 from ._validate import MlsrkWarning
 from .colliders import Plane
-from .materials import Fluid, Mixture, NeoHookean, Sand, Snow, VonMises
+from .materials import MODEL_CLASSES as _MODEL_CLASSES, Mixture
+# The material classes, one per row of the core's model table (material_models.hpp):
+# Fluid, NeoHookean, Snow, Sand, VonMises, and any row added there.
+globals().update({_cls.__name__: _cls for _cls in _MODEL_CLASSES})
 from .phase_field import PhaseField
 from .shape_functions import ShapeFunctions, shape_functions
 from .output import FrameWriter, read_results
@@ -44,7 +47,7 @@ def get_num_threads() -> int:
 
 __all__ = [
     "Simulation", "ParticleGroup", "RunSummary", "DivergenceError", "MlsrkWarning",
-    "Fluid", "NeoHookean", "Snow", "Sand", "VonMises", "Mixture", "PhaseField",
+    *[_cls.__name__ for _cls in _MODEL_CLASSES], "Mixture", "PhaseField",
     "Box", "Sphere", "Cylinder", "Union", "Intersection", "Difference", "Plane", "Mesh", "sample",
     "FrameWriter", "read_results", "Frame", "FieldInfo", "show", "load_scene", "SceneError",
     "scenes",

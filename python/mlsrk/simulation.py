@@ -12,10 +12,10 @@ import numpy as np
 from . import _core, _validate, colliders as _colliders, shapes as _shapes
 from . import fields as _fields, materials as _materials, parameters as _parameters
 from .parameters import SOLVER_PARAMETERS
-from .materials import PLASTIC, Fluid, Mixture, NeoHookean
+from .materials import MODEL_CLASSES, Fluid, Mixture
 from .phase_field import PhaseField
 
-_MATERIAL_TYPES = (Fluid, NeoHookean, *PLASTIC, Mixture)
+_MATERIAL_TYPES = (*MODEL_CLASSES, Mixture)
 
 #: advance()/run() refuse to start when reaching `until` would take more time steps than
 #: this at the current stable step (a time step collapsed by a mistyped parameter).
@@ -159,8 +159,8 @@ class Simulation:
     # ---- scene -----------------------------------------------------------------------
     def _material(self, material) -> int:
         if not isinstance(material, _MATERIAL_TYPES):
-            raise ValueError("material must be an mlsrk material (Fluid, NeoHookean, Snow, Sand, "
-                             f"VonMises, Mixture), got {material!r}")
+            names = ", ".join(t.__name__ for t in _MATERIAL_TYPES)
+            raise ValueError(f"material must be an mlsrk material ({names}), got {material!r}")
         if material not in self._material_index:
             if isinstance(material, Mixture):  # phases first: the mixture refers to them
                 params = material.to_core([self._material(m) for m in material.phases])

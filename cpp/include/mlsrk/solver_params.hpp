@@ -6,6 +6,8 @@
 // read through the table, so that C++ and Python cannot disagree. The method behind each
 // parameter: docs/design.md §1 (kernel), §3 (the scheme), §5.1 (number density), §6 (walls).
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -128,24 +130,50 @@ inline const SolverParamInfo* find_solver_param(const std::string& name) {
   return nullptr;
 }
 
-// Shortest decimal that reads back as v ("0.5", "1e-06", "nan", "inf").
+// v as Python's repr writes it (the shortest decimal that reads back as v, "0.5", "40.0",
+// "1e-05", "nan"), so that C++ and Python errors quote values alike.
 inline std::string format_number(double v) {
-  for (int digits = 1; digits <= 17; ++digits) {
-    std::ostringstream s;
-    s.precision(digits);
-    s << v;
-    if (!std::isfinite(v) || std::stod(s.str()) == v) return s.str();
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[40];
+  for (int p = 1; p <= 17; ++p) {
+    std::snprintf(buf, sizeof buf, "%.*e", p - 1, v);
+    if (std::strtod(buf, nullptr) == v) break;
   }
-  return std::to_string(v);
+  std::string s(buf);
+  const bool negative = s[0] == '-';
+  if (negative) s.erase(0, 1);
+  const size_t e = s.find('e');
+  const int exp = std::atoi(s.c_str() + e + 1);
+  std::string digits = s.substr(0, 1) + (e > 2 ? s.substr(2, e - 2) : "");
+  while (digits.size() > 1 && digits.back() == '0') digits.pop_back();
+  const int n = static_cast<int>(digits.size());
+  std::string out;
+  if (exp < -4 || exp >= 16) {
+    out = digits.substr(0, 1) + (n > 1 ? "." + digits.substr(1) : "");
+    std::snprintf(buf, sizeof buf, "e%c%02d", exp < 0 ? '-' : '+', std::abs(exp));
+    out += buf;
+  } else if (exp < 0) {
+    out = "0." + std::string(-exp - 1, '0') + digits;
+  } else if (n <= exp + 1) {
+    out = digits + std::string(exp + 1 - n, '0') + ".0";
+  } else {
+    out = digits.substr(0, exp + 1) + "." + digits.substr(exp + 1);
+  }
+  return (negative ? "-" : "") + out;
 }
 
 // The allowed range as the errors quote it: "> 0", ">= 0", "in (0, 1]", "true or false".
+inline std::string range_text(double lo, double hi, bool lo_open, bool hi_open, bool integer = false) {
+  auto text = [&](double v) { return integer ? std::to_string(static_cast<long long>(v)) : format_number(v); };
+  if (std::isinf(hi)) return (lo_open ? "> " : ">= ") + text(lo);
+  return std::string("in ") + (lo_open ? "(" : "[") + text(lo) + ", " + text(hi) + (hi_open ? ")" : "]");
+}
+
 inline std::string range_text(const SolverParamInfo& info) {
   if (info.is_bool()) return "true or false";
   if (info.is_choice()) return "\"" + info.choices[0] + "\" or \"" + info.choices[1] + "\"";
-  if (std::isinf(info.hi)) return (info.lo_open ? "> " : ">= ") + format_number(info.lo);
-  return std::string("in ") + (info.lo_open ? "(" : "[") + format_number(info.lo) + ", " +
-         format_number(info.hi) + (info.hi_open ? ")" : "]");
+  return range_text(info.lo, info.hi, info.lo_open, info.hi_open, info.is_int());
 }
 
 inline bool in_range(const SolverParamInfo& info, double v) {
@@ -163,7 +191,7 @@ inline void check_solver_params(const SolverParams& p) {
     const double v = info.get(p);
     if (in_range(info, v)) continue;
     std::string msg = std::string(info.name) + " must be " + range_text(info) + ", got " +
-                      format_number(v);
+                      (info.is_int() ? std::to_string(static_cast<long long>(v)) : format_number(v));
     if (*info.note) msg += std::string(" (") + info.note + ")";
     throw std::invalid_argument(msg);
   }

@@ -9,6 +9,7 @@
 
 #include "mlsrk/energy.hpp"
 #include "mlsrk/hydrostatic.hpp"
+#include "mlsrk/material_models.hpp"
 #include "mlsrk/solver.hpp"
 #include "numpy_util.hpp"
 
@@ -251,6 +252,58 @@ void bind_solver_dim(py::module_& m, const char* name) {
 }
 
 
+// MaterialKind (one value per model), the model table for Python (mlsrk.materials generates
+// its classes from it), material_params (the user's values → MaterialParams, checked) and
+// may_join_mixture, the mixing rule (material_models.hpp).
+void bind_material_models(py::module_& m) {
+  py::enum_<MaterialKind> kinds(m, "MaterialKind");
+  for (const MaterialModel& model : material_models()) kinds.value(model.name, model.kind);
+  m.def("material_models", []() {
+    py::list out;
+    for (const MaterialModel& model : material_models()) {
+      py::list params;
+      for (const MaterialParamInfo& p : model.params) {
+        py::dict d;
+        d["name"] = p.name;
+        d["required"] = std::isinf(p.default_value);
+        d["default"] = p.optional && std::isnan(p.default_value) ? py::none()
+                       : p.is_bool ? py::object(py::bool_(p.default_value != 0.0))
+                                   : py::object(py::float_(p.default_value));
+        d["lo"] = p.lo;
+        d["hi"] = p.hi;
+        d["lo_open"] = p.lo_open;
+        d["hi_open"] = p.hi_open;
+        d["unit"] = p.unit;
+        d["doc"] = p.doc;
+        d["kind"] = p.is_bool ? "bool" : "real";
+        d["optional"] = p.optional;
+        d["true_value"] = p.true_value;
+        params.append(d);
+      }
+      py::dict d;
+      d["name"] = model.name;
+      d["paper"] = model.paper;
+      d["kind"] = model.kind;
+      d["plastic"] = is_plastic(model.kind);
+      d["doc"] = model.doc;
+      d["params"] = params;
+      d["fluid_phases"] = model.fluid_phases;
+      out.append(d);
+    }
+    return out;
+  }, "The material model table (material_models.hpp): one dict per model.");
+  m.def("material_params", [](const std::string& name, const std::vector<double>& values) {
+    const MaterialModel* model = find_material_model(name);
+    if (!model) throw py::value_error("unknown material model " + name);
+    check_material(*model, values);
+    return model->to_params(values);
+  }, py::arg("model"), py::arg("values"),
+     "MaterialParams of `model` from its parameters' values (NaN: unset), checked: ValueError "
+     "naming the parameter, value and range.");
+  m.def("may_join_mixture", &may_join_mixture, py::arg("mixture"), py::arg("phase"),
+        "Whether a phase of kind `phase` may join a mixture of kind `mixture`.");
+}
+
 // SolverParams with one property per row of solver_param_table (a choice as its name),
 // check_solver_params, and solver_parameters(): the table for Python (mlsrk.parameters).
 void bind_solver_params(py::module_& m) {
@@ -315,12 +368,7 @@ void bind_solver_params(py::module_& m) {
 void bind_solver(py::module_& m) {
   py::register_exception<DivergenceError>(m, "DivergenceError", PyExc_RuntimeError);
 
-  py::enum_<MaterialKind>(m, "MaterialKind")
-      .value("Fluid", MaterialKind::Fluid)
-      .value("NeoHookean", MaterialKind::NeoHookean)
-      .value("Snow", MaterialKind::Snow)
-      .value("Sand", MaterialKind::Sand)
-      .value("VonMises", MaterialKind::VonMises);
+  bind_material_models(m);
   py::enum_<MixRule>(m, "MixRule")
       .value("Linear", MixRule::Linear)
       .value("Geometric", MixRule::Geometric)
