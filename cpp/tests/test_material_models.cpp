@@ -69,6 +69,20 @@ int main() {
     CHECK(may_join_mixture(m.kind, m.kind));
     CHECK(may_join_mixture(m.kind, MaterialKind::Fluid) == (m.fluid_phases || m.kind == MaterialKind::Fluid));
   }
+  // The rows' defaults are the raw struct's where MaterialParams has one for the model
+  // (C++ users constructing MaterialParams directly get the same fluid, snow and sand).
+  {
+    const MaterialParams raw;
+    const MaterialParams fluid = find_material_model("Fluid")->to_params({1000.0, 1e5, 0.0, 0.0, 7.0, 0.0, 0.0});
+    CHECK(fluid.gamma == raw.gamma && fluid.volume_relaxation == raw.volume_relaxation && fluid.tension == raw.tension);
+    const MaterialModel& snow_model = *find_material_model("Snow");
+    const MaterialParams snow = snow_model.to_params(defaults(snow_model));
+    CHECK(snow.theta_c == raw.theta_c && snow.theta_s == raw.theta_s && snow.hardening == raw.hardening);
+    const MaterialModel& sand_model = *find_material_model("Sand");
+    const MaterialParams sand = sand_model.to_params(defaults(sand_model));
+    CHECK(sand.inertial_number_i0 == raw.inertial_number_i0 && sand.volume_correction == raw.volume_correction);
+    CHECK_NEAR(sand.friction_angle, raw.friction_angle, 1e-4);
+  }
   // Fluid phases join NeoHookean, Sand, VonMises mixtures, not Snow; solids never join others.
   CHECK(!may_join_mixture(MaterialKind::Snow, MaterialKind::Fluid));
   CHECK(!may_join_mixture(MaterialKind::Sand, MaterialKind::VonMises));
