@@ -1,4 +1,6 @@
-"""Biscuit dunk (2D): a biscuit (porous solid: Drucker–Prager sand with cohesion 2 kPa,
+"""Biscuit dunk (2D).
+
+Shows: a biscuit (porous solid: Drucker–Prager sand with cohesion 2 kPa,
 friction angle 30°, ρ = 1400 kg/m³) hangs from a holder (kinematic particles at its top)
 with its lower 6 cm dunked in a pool of water. Water soaks into the submerged part by a
 miscible Cahn–Hilliard phase field (quadratic free energy, constant mobility,

@@ -1,4 +1,6 @@
-"""Mixture dam break (2D): two miscible liquids, water (ρ = 1000 kg/m³, μ_v = 0.01 Pa·s)
+"""Mixture dam break (2D).
+
+Shows: two miscible liquids, water (ρ = 1000 kg/m³, μ_v = 0.01 Pa·s)
 and a heavier syrup-like liquid (ρ = 1500 kg/m³, μ_v = 2 Pa·s), stand side by side in one
 column behind a dam that is removed at t = 0 (syrup on the dam side). They collapse
 together: the syrup leads the surge along the floor, the water follows behind and on top

@@ -1,4 +1,6 @@
-"""An elastoplastic body shot at a wall (2D): a disc of von Mises clay (yield stress
+"""An elastoplastic body shot at a wall (2D).
+
+Shows: a disc of von Mises clay (yield stress
 2 kPa) hits a wall at 4 m/s, flattens and stays deformed, next to an elastic Neo-Hookean
 disc that bounces back."""
 

@@ -1,4 +1,6 @@
-"""Sand column collapse (2D): a column of Drucker–Prager sand (Klár et al. 2016, friction
+"""Sand column collapse (2D).
+
+Shows: a column of Drucker–Prager sand (Klár et al. 2016, friction
 angle 30°) released on a rough floor spreads into a heap, like the granular column
 experiments of Lube et al. 2005."""
 

@@ -1,4 +1,6 @@
-"""Sand pile (2D): a column of Drucker–Prager sand (φ = 30°) between two gates that lift
+"""Sand pile (2D).
+
+Shows: a column of Drucker–Prager sand (φ = 30°) between two gates that lift
 slowly; the sand runs out under them and builds a heap. With velocity damping (the
 default here, 20 /s) the pile forms quasi-statically and stands at about its friction
 angle (29.1° at dx = 0.005, benchmarks/sand_repose.py); --damping 0 shows the undamped

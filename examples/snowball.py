@@ -1,4 +1,6 @@
-"""Rolling snowball (2D): a ball of Stomakhin et al. 2013 snow rolls down a snow-covered
+"""Rolling snowball (2D).
+
+Shows: a ball of Stomakhin et al. 2013 snow rolls down a snow-covered
 slope of the same continuum, the talk's snow demo in two dimensions. Snow that is
 compressed hardens (exp(ξ(1 − J_p))), torn snow crumbles."""
 

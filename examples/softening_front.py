@@ -1,4 +1,6 @@
-"""Softening where a concentration front passes (2D): a tall block of a two-phase
+"""Softening where a concentration front passes (2D).
+
+Shows: a tall block of a two-phase
 von Mises mixture (phase 0 strong, σ_y = 20 kPa; phase 1 weak, σ_y = 0.3 kPa and half
 the stiffness) stands under gravity. A prescribed wetting front moves up the block
 (c_1 = 1 below it, smooth over 2 cm, prescribed every 5 ms); the mixture keeps phase 0's strength until c_1 passes

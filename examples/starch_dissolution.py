@@ -1,4 +1,6 @@
-"""Starch dissolution (2D): a block of granular starch (Drucker–Prager sand, friction
+"""Starch dissolution (2D).
+
+Shows: a block of granular starch (Drucker–Prager sand, friction
 angle 35°, cohesion 400 Pa: enough for the dry 20 cm block to stand) stands in a water
 pool. Water diffuses into the grains through a miscible Cahn–Hilliard phase field
 (quadratic free energy, constant mobility, D = mobility·barrier = 3e-3 m²/s); one

@@ -1,4 +1,6 @@
-"""Wet paper tear (2D): a thin sheet of paper (von Mises, E = 0.5 MPa, σ_y = 20 kPa) is
+"""Wet paper tear (2D).
+
+Shows: a thin sheet of paper (von Mises, E = 0.5 MPa, σ_y = 20 kPa) is
 clamped at both ends, and the clamps (kinematic particles) move apart at 0.08 m/s each.
 A stripe in the middle of the sheet is wet (initial water concentration 0.7, spreading
 slowly by the miscible phase field, D = 2e-5 m²/s). One Mixture((paper, water),

@@ -20,8 +20,7 @@ TINY = {
     "galton_board": ["--resolution", "0.4", "--until", "0.02", "--fps", "100"],
     "elastic_into_fluid": ["--resolution", "0.4", "--until", "0.02", "--fps", "100"],
 }
-# The plasticity, mixture and phase-field examples (examples/_example.py's command line):
-# their docstrings do not yet follow the "Shows:" header of the others.
+# The plasticity, mixture and phase-field examples (examples/_example.py's command line).
 SECOND_GENERATION = ("snowball", "sand_column_collapse", "plastic_impact", "softening_front",
                      "mixture_dam_break", "starch_dissolution", "wet_paper_tear", "biscuit_dunk",
                      "sand_pile")
@@ -44,9 +43,7 @@ def test_every_example_is_listed():
 @pytest.mark.parametrize("name", sorted(TINY))
 def test_example_runs(name, tmp_path, capsys):
     module = load(name)
-    assert module.__doc__, f"{name}: docstring must say what it shows"
-    if name not in SECOND_GENERATION:
-        assert "Shows:" in module.__doc__, f"{name}: docstring must say what it shows"
+    assert module.__doc__ and "Shows:" in module.__doc__, f"{name}: docstring must say what it shows"
     rc = module.main(TINY[name] + ["--out", str(tmp_path), "--threads", "1", "--quiet"])
     out = capsys.readouterr().out
     print(out)
