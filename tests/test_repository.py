@@ -31,6 +31,8 @@ def test_design_citations_name_existing_sections():
     sections = set(re.findall(r"^## (\d+(?:\.\d+)?)\.? ", design, flags=re.M))
     bad = []
     for p, text in texts():
+        if p.name == "test_repository.py":
+            continue  # names the old file in its own messages
         if re.search(r"(?<![/\w])DESIGN\.md", text):
             bad.append(f"{p.relative_to(ROOT)}: cites DESIGN.md (not in the repository)")
         for sec in re.findall(r"docs/design\.md §(\d+(?:\.\d+)?)", text):
