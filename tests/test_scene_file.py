@@ -69,7 +69,7 @@ def test_solver_options_reach_the_simulation():
     assert sim.describe()["damping"] == 5.0
     sim = parse_scene(TINY + '\n[solver]\nconservative = false\nfluid_pressure = "galerkin"\n'
                       'filter = 0.2\n').build()  # both away from their defaults
-    assert not sim.params.conservative and not sim.params.number_density and sim.params.filter == 0.2
+    assert not sim.params.conservative and sim.params.fluid_pressure == "galerkin" and sim.params.filter == 0.2
     assert sim.describe()["fluid_pressure"] == "galerkin" and not sim.describe()["conservative"]
 
 

@@ -3,6 +3,7 @@
 
 #include "mlsrk/connected_components.hpp"
 #include "mlsrk/fused_correction.hpp"
+#include "mlsrk/material_models.hpp"
 #include "mlsrk/momentum_projection.hpp"
 #include "mlsrk/return_mapping.hpp"
 
@@ -48,6 +49,7 @@ template <int Dim>
 Solver<Dim>::Solver(const SolverParams& params, const PeriodicBox<Dim>& domain,
                     const Vec<Dim>& gravity)
     : params_(params), domain_(domain), gravity_(gravity) {
+  check_solver_params(params);
   walls_.box = domain;
   correction_params_.a = params.kernel_scale * params.spacing;
   correction_params_.regularization = params.regularization;
@@ -62,11 +64,10 @@ int Solver<Dim>::add_material(const MaterialParams& m) {
   for (int k = 0; k < m.phases; ++k) {
     const int j = m.phase_material[k];
     if (j < 0 || j >= static_cast<int>(materials_.size()) || materials_[j].phases != 0 ||
-        (materials_[j].kind != m.kind &&
-         !(materials_[j].kind == MaterialKind::Fluid && m.kind != MaterialKind::Snow)))
+        !may_join_mixture(m.kind, materials_[j].kind))
       throw std::invalid_argument("mixture phase " + std::to_string(k) +
-                                  ": unknown material, a mixture, or another kind (only Fluid "
-                                  "phases may join a NeoHookean, Sand or VonMises mixture)");
+                                  ": unknown material, a mixture, or a kind that may not join a " +
+                                  material_model(m.kind).name + " mixture (material_models.hpp)");
   }
   materials_.push_back(m);
   plastic_ = plastic_ || m.plastic();
@@ -89,12 +90,6 @@ void Solver<Dim>::add_particles(const std::vector<Vec<Dim>>& x, const std::vecto
     const double rho = mat.phases > 0 ? mix_params(mat, materials_, ci).density : mat.density;
     p_.append(domain_.wrap(x[i]), u[i], V[i], rho, material, kinematic, ci);
   }
-}
-
-template <int Dim>
-MaterialParams Solver<Dim>::particle_params(Index i) const {
-  const MaterialParams& mat = materials_[p_.material[i]];
-  return mat.phases > 0 ? mix_params(mat, materials_, p_.c[i]) : mat;
 }
 
 template <int Dim>
@@ -343,7 +338,7 @@ void Solver<Dim>::volume_pass() {
       nd_share_[i] = share;
     }
     if (mat.volume_relaxation > 0.0) {
-      // Volume correction (DESIGN.md §2): V_i = V0_i / Σ_j V0_j W_ij, W = Φ/a^d (that is
+      // Volume correction (docs/design.md §9, pass 2): V_i = V0_i / Σ_j V0_j W_ij, W = Φ/a^d (that is
       // 1/Σ_j W_ij for equal volumes, and right for mixed rest volumes too).
       double sum = 0.0;
       Vec<Dim> first = Vec<Dim>::Zero();

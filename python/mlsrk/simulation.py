@@ -10,15 +10,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core, _validate, colliders as _colliders, shapes as _shapes
-from . import materials as _materials
-from .materials import PLASTIC, Fluid, Mixture, NeoHookean
+from . import fields as _fields, materials as _materials, parameters as _parameters
+from .parameters import SOLVER_PARAMETERS
+from .materials import MODEL_CLASSES, Fluid, Mixture
 from .phase_field import PhaseField
 
-_MATERIAL_TYPES = (Fluid, NeoHookean, *PLASTIC, Mixture)
+_MATERIAL_TYPES = (*MODEL_CLASSES, Mixture)
 
-#: Smallest kernel_scale a/Δx accepted: below 0.9 an elastic block on a jittered lattice
-#: (jitter 0.2) blows up within 0.4 s in 2D (measured for 0.55-0.85; 0.9 and above run).
-MIN_KERNEL_SCALE = 0.9
 #: advance()/run() refuse to start when reaching `until` would take more time steps than
 #: this at the current stable step (a time step collapsed by a mistyped parameter).
 MAX_STEPS = 10**8
@@ -41,6 +39,16 @@ class ParticleGroup:
     material_index: int
     name: str = ""
     shape: object = None
+
+
+@dataclass(frozen=True)
+class FrameEvent:
+    """What Simulation.run tells its on_frame callback after each frame."""
+
+    index: int | None    # k of t = k/fps; None for `until` off the frame grid
+    time: float          # s
+    frames_written: int  # frames the output holds (0 without output)
+    last: bool
 
 
 @dataclass
@@ -70,83 +78,28 @@ class Simulation:
     colliders unless walls=None; without a domain the space is unbounded.
     periodic: d booleans, periodic axes of the domain (no walls there).
     gravity: d numbers (m/s²); default −9.81 along the last axis (y in 2D, z in 3D).
-    kernel_scale: a/Δx (> 0), support |x_i − x|_k < 2a. regularization: ε ≥ 0 of the
-    moment matrix. guard: conditioning guard (≥ 0). blending: α_b in [0, 1]
-    (u ← α_b u + (1 − α_b) u^h each step; 1: no blending; lower damps noise. With the
-    conservative default a μ(I) sand layer runs within 3.2 % of Bagnold's mean speed at
-    the default 0.98 and stays steady to 6 s, and 6 % slow with 1, where the sheared layer
-    breaks down after ~4 s as its particles pair up; with the talk's scheme the blending
-    acted as a numerical viscosity of order (1 − α_b) a²/Δt and the layer ran 21–30 %
-    slow at 0.98; benchmarks/sand_mu_i.py). cfl: Courant factor in (0, 1]. dt_max: largest
-    time step (s). walls: "separate", "slip", "sticky" or None. wall_friction: Coulomb
-    μ ≥ 0. mass_floor: lumped-mass guard in (0, 1] (talk's scheme only).
-    conservative: True (default) for the momentum-conserving scheme of docs/design.md §3
-    (particle mass, exact linear gradients, positions moved with u + δ, δ the torque-free
-    part of u^h − u, blending projected free of net momentum per connected component):
-    Σ m u and Σ x × m u are kept to round-off (1e-15 over 1000 steps of a tumbling
-    jittered body, against 3e-5 and 3e-2 with False, the talk's scheme).
-    filter: pair velocity filter rate (≥ 0, 0 off): central impulses relax the part of
-    the relative velocity of neighbors that the linear field does not reproduce at the
-    rate filter · c/a; conserves both momenta. fluid_pressure: "number_density" (the
-    default: a fluid's J blends the rate form J̇ = J tr L with the configuration's
-    V_i = C/Σ_j W_ij, and a share 0.2 of its pressure acts through central pair forces, the
-    exact gradient of a stored energy (Hu & Adams 2006), so a resting column holds still;
-    docs/design.md §5.1) or "galerkin" (the talk's: J from the rate form alone, the whole
-    pressure through the Galerkin force; a resting column creeps after ~1e4 steps).
-    contact_distance: wall contact within
-    this many Δx (≥ 0). reorder_interval: steps between cell reorderings of storage
-    (0 = never). shifting: particle-shifting coefficient β ≥ 0 for fluids (0: off):
-    particles also move with u_s = −β a U_max ∇C toward a uniform distribution (C the
-    kernel sum Σ_j V_j W_ij, U_max the largest particle speed; Lind et al. 2012), which
-    keeps shear flows with stagnation points (Taylor–Green) from clustering particles into
-    lines; gated off near free surfaces (one-sided neighborhoods; the 2D dam break keeps
-    its front error with β = 8); the per-step diffusion β a U_max Δt is capped at 0.4 a²
-    (stability), so large β saturates.
+    walls: "separate", "slip", "sticky" or None. wall_friction: Coulomb μ ≥ 0.
     threads: OpenMP threads (default: all cores).
     phase_field: an mlsrk.PhaseField to evolve the concentrations by Cahn–Hilliard (None:
     concentrations stay as prescribed); see also set_phase_field.
+
+    The solver parameters (keyword arguments, from the core's table, mlsrk.parameters):
     """
 
-    def __init__(self, dim: int = 2, spacing: float = 0.01, domain=None, *, periodic=None,
-                 gravity=None, kernel_scale: float = 1.0, regularization: float = 1e-3,
-                 guard: float = 1e-3, blending: float = 0.98, filter: float = 0.0,
-                 fluid_pressure: str = "number_density", cfl: float = 0.4,
-                 dt_max: float = 1e-2, walls: str | None = "separate", wall_friction: float = 0.0,
-                 mass_floor: float = 0.5, contact_distance: float = 0.5,
-                 conservative: bool = True,
-                 reorder_interval: int = 50, shifting: float = 0.0, damping: float = 0.0,
-                 threads: int | None = None, phase_field: PhaseField | None = None):
+    def __init__(self, dim: int = 2, spacing: float = SOLVER_PARAMETERS["spacing"]["default"],
+                 domain=None, *, periodic=None, gravity=None, walls: str | None = "separate",
+                 wall_friction: float = 0.0, threads: int | None = None,
+                 phase_field: PhaseField | None = None, **solver):
         if isinstance(dim, (bool, np.bool_)) or dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim!r}")
         dim = int(dim)
         self.dim = dim
-        self.spacing = _validate.positive("spacing", spacing)
-        p = _core.SolverParams()
-        p.spacing = self.spacing
-        ks = _validate.number("kernel_scale", kernel_scale, f"in [{MIN_KERNEL_SCALE}, 4.0]")
-        if not MIN_KERNEL_SCALE <= ks <= 4.0:
-            raise ValueError(f"kernel_scale must be in [{MIN_KERNEL_SCALE}, 4.0], got "
-                             f"{kernel_scale!r} (below {MIN_KERNEL_SCALE} spacings the kernel "
-                             f"support holds too few neighbours: an elastic block blows up)")
-        p.kernel_scale = ks
-        p.regularization = _validate.positive("regularization", regularization, allow_zero=True)
-        p.guard = _validate.positive("guard", guard, allow_zero=True)
-        p.blending = _validate.in_range("blending", blending, 0.0, 1.0)
-        p.cfl = _validate.in_range("cfl", cfl, 0.0, 1.0, lo_open=True)
-        p.dt_max = _validate.positive("dt_max", dt_max)
-        p.mass_floor = _validate.in_range("mass_floor", mass_floor, 0.0, 1.0, lo_open=True)
-        if not isinstance(conservative, (bool, np.bool_)):
-            raise TypeError(f"conservative must be True or False, got {conservative!r}")
-        p.conservative = bool(conservative)
-        p.filter = _validate.in_range("filter", filter, 0.0, 10.0)
-        if fluid_pressure not in ("galerkin", "number_density"):
-            raise ValueError(f"fluid_pressure must be 'galerkin' or 'number_density', got {fluid_pressure!r}")
-        p.number_density = fluid_pressure == "number_density"
-        self.fluid_pressure = fluid_pressure
-        p.contact_distance = _validate.positive("contact_distance", contact_distance, allow_zero=True)
-        p.reorder_interval = _validate.integer("reorder_interval", reorder_interval, lo=0)
-        p.shifting = _validate.in_range("shifting", shifting, 0.0, 100.0)
-        p.damping = _validate.positive("damping", damping, allow_zero=True)
+        unknown = [k for k in solver if k not in SOLVER_PARAMETERS or k == "spacing"]
+        if unknown:
+            raise TypeError(f"Simulation() got an unexpected keyword argument {unknown[0]!r}")
+        p = _parameters.solver_params({"spacing": spacing, **solver})
+        self.spacing = p.spacing
+        self.fluid_pressure = p.fluid_pressure
         self.params = p
 
         if periodic is None:
@@ -206,8 +159,8 @@ class Simulation:
     # ---- scene -----------------------------------------------------------------------
     def _material(self, material) -> int:
         if not isinstance(material, _MATERIAL_TYPES):
-            raise ValueError("material must be an mlsrk material (Fluid, NeoHookean, Snow, Sand, "
-                             f"VonMises, Mixture), got {material!r}")
+            names = ", ".join(t.__name__ for t in _MATERIAL_TYPES)
+            raise ValueError(f"material must be an mlsrk material ({names}), got {material!r}")
         if material not in self._material_index:
             if isinstance(material, Mixture):  # phases first: the mixture refers to them
                 params = material.to_core([self._material(m) for m in material.phases])
@@ -562,61 +515,18 @@ class Simulation:
     def set_hydrostatic(self, group: ParticleGroup | None = None) -> None:
         """Starts fluid particles (of `group`, or all) in hydrostatic equilibrium under
         gravity: p = ρ|g|(h_top − h) with h the height against gravity and h_top half a
-        spacing above the group's highest particle; J follows from the equation of state.
-        Saves the acoustic transient of a column released from p = 0."""
-        g = np.asarray(self.gravity)
-        gn = np.linalg.norm(g)
-        if gn == 0:
+        spacing above the group's highest particle; J follows from the equation of state
+        (with fluid_pressure="number_density" the group is compressed along gravity
+        instead; the core's hydrostatic.hpp). Saves the acoustic transient of a column
+        released from p = 0."""
+        if not np.any(np.asarray(self.gravity)):
             return
-        if self.params.number_density:
-            self._compress_hydrostatic(g, gn, group)
-            return
-        up = -g / gn
         groups = self._groups if group is None else [group]
         where = np.empty(self.num_particles, dtype=np.int64)
         where[self.ids] = np.arange(self.num_particles)
-        F = self.F
         for grp in groups:
-            m = self.materials[grp.material_index]
-            if not isinstance(m, Fluid):
-                continue
-            k = where[grp.ids]
-            h = self.positions[k] @ up
-            p = m.density * gn * (h.max() + 0.5 * self.spacing - h)
-            J = (1.0 + m.gamma * p / m.bulk_modulus) ** (-1.0 / m.gamma)
-            F[k] = (J ** (1.0 / self.dim))[:, None, None] * np.eye(self.dim)
-
-    def _compress_hydrostatic(self, g, gn, group) -> None:
-        """set_hydrostatic for fluid_pressure="number_density", where J is a function of
-        the positions: each fluid group is compressed along gravity, h → h_0 + ∫ J_geo dh,
-        so that its number-density J is the hydrostatic one. The number density answers a
-        compression δ of the lattice with κ δ (number_density.hpp), so the geometric
-        compression is 1 − J_geo = (1 − J)/κ."""
-        up = -g / gn
-        groups = self._groups if group is None else [group]
-        where = np.empty(self.num_particles, dtype=np.int64)
-        where[self.ids] = np.arange(self.num_particles)
-        _, kappa = _core.number_density_constants(self.dim, self.spacing,
-                                                  self.params.kernel_scale * self.spacing)
-        x = self.positions
-        for grp in groups:
-            m = self.materials[grp.material_index]
-            if not isinstance(m, Fluid):
-                continue
-            k = where[grp.ids]
-            h = x[k] @ up
-            top, bottom = h.max() + 0.5 * self.spacing, h.min() - 0.5 * self.spacing
-            # J_geo(h) on a fine grid, integrated from the bottom (trapezoids)
-            s = np.linspace(bottom, top, 2001)
-            p = m.density * gn * (top - s)
-            J = (1.0 + m.gamma * p / m.bulk_modulus) ** (-1.0 / m.gamma)
-            J_geo = 1.0 - (1.0 - J) / kappa
-            height = np.concatenate([[0.0], np.cumsum(0.5 * (J_geo[1:] + J_geo[:-1]) * np.diff(s))])
-            h_new = bottom + np.interp(h, s, height)
-            x[k] += (h_new - h)[:, None] * up[None, :]
-            # the rate-form J of the free-surface rows (number_density.hpp) starts there too
-            Jk = np.interp(h, s, J)
-            self.F[k] = (Jk ** (1.0 / self.dim))[:, None, None] * np.eye(self.dim)
+            if isinstance(self.materials[grp.material_index], Fluid):
+                self._solver.set_hydrostatic(where[grp.ids], grp.material_index, list(self.gravity))
 
     def add_collider(self, shape, *, contact: str = "slip", friction: float = 0.0, velocity=None,
                      inside: bool = False, name: str | None = None) -> int:
@@ -735,41 +645,68 @@ class Simulation:
         until = self._check_until(until)
         return self._solver.advance(until)
 
-    def run(self, until: float, *, fps: float = 30.0, output: str | None = None,
-            progress: bool = True, fields=None) -> RunSummary:
-        """Runs to time `until` (s), writing a frame every 1/fps s (and at t = now) to the
-        HDF5 file `output` if given. Frames are flushed as they are written.
+    def frame_times(self, until: float, fps: float) -> list:
+        """(k, t) of the frames run(until, fps) writes after the current time: frame k at
+        t = k/fps exactly (k counted from t = 0, whatever the current time, so that a run
+        resumed from a checkpoint makes the same advance() calls as one never stopped),
+        then `until` itself (k = None) when it is not on that grid. Checks until and fps
+        (at most MAX_FRAMES frames)."""
+        fps = _validate.positive("fps", fps)
+        until = self._check_until(until)
+        t0 = self.time
+        if not until > t0:
+            raise ValueError(f"until must be after the current time {t0!r} s, got {until!r}")
+        first = int(math.floor(t0 * fps + 1e-9)) + 1
+        last = int(math.floor(until * fps + 1e-9))
+        if last - first + 1 > MAX_FRAMES:
+            raise ValueError(f"fps={fps!r} from t = {t0:g} s to until={until!r} s makes "
+                             f"{last - first + 1} frames, more than MAX_FRAMES={MAX_FRAMES}; "
+                             f"lower fps")
+        out = [(k, k / fps) for k in range(first, last + 1)]
+        if (last / fps) < until * (1.0 - 1e-12) and (not out or out[-1][1] < until):
+            out.append((None, until))
+        return out
+
+    def run(self, until: float, *, fps: float = 30.0, output=None, progress: bool | str = True,
+            fields=None, on_frame=None, attributes: dict | None = None) -> RunSummary:
+        """Runs to time `until` (s), writing a frame at each time of frame_times(until, fps)
+        (k/fps, counted from t = 0) to `output` if given. The one run loop: the command
+        line's runner (checkpoints, resume) runs through it.
+
+        output: None, the path of a new HDF5 results file (written with a frame at the
+        current time first; its attributes are describe() plus `attributes`), or an open
+        mlsrk.output.FrameWriter (e.g. FrameWriter.reopen of a run being resumed: frames
+        are appended, a frame at the current time first only if it holds none); run()
+        closes it. Frames are flushed as they are written.
+        on_frame: called as on_frame(sim, event) after each frame of frame_times, event a
+        FrameEvent (grid index k or None, time, frames written so far, last or not), e.g.
+        to save checkpoints. progress: show a progress bar (a string labels it).
 
         Everything is checked before `output` is touched (until after the current time,
         fps, field names, frame and step counts, the output folder); an existing file is
         replaced only once the new one holds its first frame, and a file another process
         is writing is refused (see mlsrk.output.FrameWriter)."""
-        self.check_scene()
-        fps = _validate.positive("fps", fps)
-        until = self._check_until(until)
-        if not until > self.time:
-            raise ValueError(f"until must be after the current time {self.time!r} s, got {until!r}")
+        from .output import FrameWriter, check_disk_space
+
+        writer = output if isinstance(output, FrameWriter) else None
+        try:
+            self.check_scene()
+            times = self.frame_times(until, fps)
+            fields = self._check_fields(fields)
+        except BaseException:
+            if writer is not None:
+                writer.close()  # run() closes the writer it is given, whatever happens
+            raise
         t0 = self.time
-        n_frames = max(1, int(np.floor((until - t0) * fps + 1e-9)))
-        if n_frames > MAX_FRAMES:
-            raise ValueError(f"fps={fps!r} from t = {t0:g} s to until={until!r} s makes {n_frames} "
-                             f"frames, more than MAX_FRAMES={MAX_FRAMES}; lower fps")
-        fields = self._check_fields(fields)
-        times = [t0 + (k + 1) / fps for k in range(n_frames)]
-        if times[-1] < until - 1e-12:
-            times.append(until)
-        else:
-            times[-1] = until
-        writer = None
-        if output is not None:
-            from .output import FrameWriter, check_disk_space
-            check_disk_space(output, self._frame_bytes(fields) * (len(times) + 1))
-            writer = FrameWriter(output, self.dim, attributes=self.describe())
+        if output is not None and writer is None:
+            check_disk_space(output, self.frame_bytes(fields) * (len(times) + 1))
+            writer = FrameWriter(output, self.dim, attributes={**self.describe(),
+                                                               **(attributes or {})})
         bar = None
         steps0, wall0 = self.steps, _time.perf_counter()
         self._solver.reset_timings()
         try:
-            if writer is not None:
+            if writer is not None and writer.num_frames == 0:
                 try:
                     self._write_frame(writer, fields)
                 except BaseException:
@@ -778,13 +715,19 @@ class Simulation:
                     raise
             if progress:
                 from tqdm import tqdm
-                bar = tqdm(total=len(times), unit="frame", desc="mlsrk", leave=True)
-            for t in times:
+                bar = tqdm(total=len(times), unit="frame", leave=True,
+                           desc=progress if isinstance(progress, str) else "mlsrk",
+                           bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} "
+                                      "frames [{elapsed}<{remaining}{postfix}]")
+            for i, (k, t) in enumerate(times):
                 self._solver.advance(t)
                 if writer is not None:
                     self._write_frame(writer, fields)
+                if on_frame is not None:
+                    on_frame(self, FrameEvent(k, self.time, 0 if writer is None else
+                                              writer.num_frames, i == len(times) - 1))
                 if bar is not None:
-                    bar.set_postfix(t=f"{self.time:.3f}s", steps=self.steps - steps0)
+                    bar.set_postfix_str(f"t={self.time:.3f}s, {self.steps - steps0} steps")
                     bar.update(1)
         except BaseException:
             if bar is not None:
@@ -797,19 +740,20 @@ class Simulation:
             raise
         if bar is not None:
             bar.close()
+        path = None
         if writer is not None:
+            path = writer.path
             writer.close()
         return RunSummary(self.steps - steps0, len(times), _time.perf_counter() - wall0,
-                          self.time - t0, self.timings, output)
+                          self.time - t0, self.timings, path)
 
     def field_names(self) -> list:
-        """Names of the per-particle fields a results file of this simulation can hold."""
-        names = ["velocity", "material", "pressure", "J", "volume", "stress", "id"]
-        if self._solver.has_plastic:
-            names.append("plastic_J")
-        if self._solver.has_mixture or self.phase_field is not None:
-            names.append("concentration")
-        return names
+        """Names of the per-particle fields a results file of this simulation can hold
+        (the core's field table, mlsrk.fields: plastic_J with a plastic material,
+        concentration with a mixture or a phase field)."""
+        held = {"always": True, "plastic": self._solver.has_plastic,
+                "mixture": self._solver.has_mixture or self.phase_field is not None}
+        return [f["frame_name"] for f in _fields.CORE_FIELDS if f["frame_name"] and held[f["when"]]]
 
     def _check_fields(self, fields):
         if fields is None:
@@ -824,11 +768,15 @@ class Simulation:
                              f"{', '.join(known)}")
         return fields
 
-    def _frame_bytes(self, fields) -> int:
-        comps = {"velocity": 3, "material": 0.5, "pressure": 1, "J": 1, "volume": 1,
-                 "stress": 9, "id": 1, "plastic_J": 1, "concentration": 4}
+    def frame_bytes(self, fields=None) -> int:
+        """Estimated bytes of one frame of a results file (points, cells and the fields,
+        vectors stored with 3 components), for disk-space checks."""
+        fields = self._check_fields(fields)
+        comps = {"scalar": 1, "vector": 3, "matrix": 9, "phases": _materials.MAX_PHASES}
+        size = {f["frame_name"]: comps[f["shape"]] * np.dtype(f["dtype"]).itemsize / 8
+                for f in _fields.CORE_FIELDS if f["frame_name"]}
         names = self.field_names() if fields is None else fields
-        per = 8 * (3 + 2 + sum(comps.get(n, 1) for n in names))
+        per = 8 * (3 + 2 + sum(size.get(n, 1) for n in names))
         return int(per * self.num_particles + 512)
 
     def frame_fields(self, fields=None) -> dict:
@@ -841,17 +789,9 @@ class Simulation:
             self._check_ready()
             self._solver.compute_forces()
         order = np.argsort(self.ids, kind="stable")
-        J = np.linalg.det(self.F)
-        all_fields = {
-            "velocity": self.velocities, "material": self.material_ids, "pressure": self.pressure,
-            "J": J, "volume": self.volumes, "stress": self.stress, "id": self.ids,
-        }
-        if self._solver.has_plastic:
-            all_fields["plastic_J"] = self.plastic_J
-        if self._solver.has_mixture or self.phase_field is not None:
-            all_fields["concentration"] = self.concentrations
-        names = all_fields.keys() if fields is None else fields
-        return {k: np.ascontiguousarray(all_fields[k][order]) for k in names}
+        source = {f["frame_name"]: f["name"] for f in _fields.CORE_FIELDS if f["frame_name"]}
+        names = self.field_names() if fields is None else fields
+        return {k: np.ascontiguousarray(getattr(self, source[k])[order]) for k in names}
 
     def _write_frame(self, writer, fields):
         order = np.argsort(self.ids, kind="stable")
@@ -868,14 +808,7 @@ class Simulation:
         return {
             "dim": self.dim, "spacing": self.spacing, "domain": self.domain,
             "periodic": self.periodic, "gravity": self.gravity,
-            "kernel_scale": self.params.kernel_scale, "regularization": self.params.regularization,
-            "blending": self.params.blending, "conservative": self.params.conservative,
-            "filter": self.params.filter, "fluid_pressure": self.fluid_pressure,
-            "mass_floor": self.params.mass_floor,
-            "guard": self.params.guard, "contact_distance": self.params.contact_distance,
-            "reorder_interval": self.params.reorder_interval,
-            "cfl": self.params.cfl, "dt_max": self.params.dt_max,
-            "shifting": self.params.shifting, "damping": self.params.damping,
+            **_parameters.describe(self.params),
             "phase_field": None if self.phase_field is None else self.phase_field.describe(),
             "walls": self.walls, "materials": [m.describe() for m in self.materials],
             "colliders": [_colliders.describe(s, contact=c, friction=f, velocity=v, inside=i)
@@ -884,8 +817,61 @@ class Simulation:
         }
 
     # ---- checkpoints -----------------------------------------------------------------
+    def state(self) -> dict:
+        """A copy of the whole evolving state (what a checkpoint holds; the scene
+        description is rebuilt from the scene): time, steps, the phase field's stability
+        estimate, every state field of the core's table in storage order (mlsrk.fields;
+        the order decides summation order, so keeping it makes a restart bit-identical at
+        the same thread count) and the colliders' centres."""
+        s = self._solver
+        n_col = len(self._colliders)
+        return {
+            "time": float(s.time), "steps": int(s.steps),
+            "phase_field_laplacian_radius": float(s.phase_field_laplacian_radius),
+            "particles": {name: np.array(getattr(s, name)) for name in _fields.STATE_FIELDS},
+            "collider_centers": np.array([np.asarray(s.collider(k).center) for k in range(n_col)],
+                                         dtype=np.float64).reshape(n_col, self.dim),
+        }
+
+    def set_state(self, state: dict, check=None) -> None:
+        """Restores a state() of a simulation built from the same scene. Every array's
+        shape and dtype is checked first (ValueError naming it), then check(particles)
+        runs if given (checkpoint.load_checkpoint checks the values there): on any error
+        nothing changes."""
+        s = self._solver
+        parts = state["particles"]
+        for name in _fields.STATE_FIELDS:
+            view = getattr(s, name)
+            d = parts.get(name)
+            if d is None:
+                raise ValueError(f"state: particles/{name} is missing")
+            if d.shape != view.shape or d.dtype != view.dtype:
+                raise ValueError(f"particles/{name} has shape {d.shape} {d.dtype}, the "
+                                 f"simulation {view.shape} {view.dtype}")
+        centers = np.asarray(state["collider_centers"])
+        if centers.ndim != 2 or len(centers) != len(self._colliders) or \
+                (len(centers) and centers.shape[1] != self.dim) or not np.all(np.isfinite(centers)):
+            raise ValueError(f"state has {len(centers)} colliders of shape {centers.shape}, the "
+                             f"simulation {len(self._colliders)}")
+        t, radius = float(state["time"]), float(state["phase_field_laplacian_radius"])
+        if not math.isfinite(t) or not math.isfinite(radius):
+            raise ValueError(f"state: time {t!r}, phase_field_laplacian_radius {radius!r}")
+        if check is not None:
+            check(parts)
+        for name in _fields.STATE_FIELDS:
+            getattr(s, name)[...] = parts[name]
+        for k, c in enumerate(centers):
+            col = s.collider(k)
+            col.center = c
+            s.set_collider(k, col)
+        s.set_time(t)
+        s.set_steps(int(state["steps"]))
+        self._sync_phase_field()
+        s.phase_field_laplacian_radius = radius
+        self._scene_checked = False
+
     def save_checkpoint(self, path, meta: dict | None = None) -> str:
-        """Saves the evolving state (every particle array, time, steps, collider
+        """Saves the evolving state (state(): every particle array, time, steps, collider
         positions) to HDF5 `path`; see mlsrk.checkpoint."""
         from .checkpoint import save_checkpoint
         return save_checkpoint(self, path, meta)
@@ -898,47 +884,11 @@ class Simulation:
         return load_checkpoint(self, path)
 
     # ---- state (NumPy views in storage order; see `ids`) ------------------------------
+    # positions, velocities, F, ... : one view property per field of the core's table,
+    # added after the class (_add_field_views); those below need more than a view.
     @property
     def num_particles(self) -> int:
         return self._solver.size
-
-    @property
-    def positions(self) -> np.ndarray:
-        """(n, d) view. Storage is reordered in cell order during the run: use `ids` to
-        follow particles (ids[k] is the creation index of the particle stored at k)."""
-        return self._solver.positions
-
-    @property
-    def velocities(self) -> np.ndarray:
-        return self._solver.velocities
-
-    @property
-    def volumes(self) -> np.ndarray:
-        return self._solver.volumes
-
-    @property
-    def rest_volumes(self) -> np.ndarray:
-        return self._solver.rest_volumes
-
-    @property
-    def masses(self) -> np.ndarray:
-        return self._solver.masses
-
-    @property
-    def F(self) -> np.ndarray:
-        """(n, d, d) deformation gradients."""
-        return self._solver.F
-
-    @property
-    def plastic_J(self) -> np.ndarray:
-        """(n,) J_p = det F_p, the plastic volume ratio (1 for elastic materials). For plastic
-        materials F holds the elastic part F_e; the volume is V0 J_e J_p J_r."""
-        return self._solver.plastic_J
-
-    @property
-    def mixing_J(self) -> np.ndarray:
-        """(n,) J_r = det F_r = ρ⁰_rest/ρ_rest(c), the rest-volume change from mixing."""
-        return self._solver.mixing_J
 
     @property
     def num_phases(self) -> int:
@@ -982,27 +932,20 @@ class Simulation:
             view[sel] = _materials.concentration_rows(c, m.num_phases, name="concentrations")
 
     @property
-    def stress(self) -> np.ndarray:
-        """(n, d, d) Cauchy stress of the last step (Pa)."""
-        return self._solver.stress
+    def material_ids(self) -> np.ndarray:
+        """(n,) the material index of each particle (the core's `material` view)."""
+        return self._solver.material
 
     @property
-    def velocity_gradient(self) -> np.ndarray:
-        return self._solver.velocity_gradient
+    def J(self) -> np.ndarray:
+        """(n,) det F, the volume ratio to the rest volume (a copy)."""
+        return np.linalg.det(self.F)
 
     @property
     def pressure(self) -> np.ndarray:
         """(n,) −tr(σ)/d of the last step (Pa)."""
         p = self._solver.pressure
         return p if len(p) == self.num_particles else np.zeros(self.num_particles)
-
-    @property
-    def material_ids(self) -> np.ndarray:
-        return self._solver.material
-
-    @property
-    def ids(self) -> np.ndarray:
-        return self._solver.ids
 
     @property
     def time(self) -> float:
@@ -1049,48 +992,44 @@ class Simulation:
         return np.sum(np.cross(x, mu), axis=0)
 
     def elastic_energy(self) -> float:
-        """Σ V0 ψ(F_e): Neo-Hookean ψ = μ/2 (tr FᵀF − d) − μ log J + λ/2 log² J; fluid
-        ψ = K/γ [(J^{1−γ} − 1)/(γ − 1) + J − 1] (the EOS's potential); Snow fixed-corotated
-        with hardening, Sand/VonMises μ‖ε‖² + λ/2 tr²ε on the Hencky strain of F_e; mixtures
-        with each particle's mixed parameters (a Python loop: diagnostics only)."""
-        F, V0, mat = self.F, self.rest_volumes, self.material_ids
-        J = np.linalg.det(F)
-        total = 0.0
-        for k, m in enumerate(self.materials):
-            sel = mat == k
-            if not np.any(sel):
-                continue
-            Jk = J[sel]
-            if isinstance(m, Mixture):
-                c = self._solver.concentrations[sel]
-                Jp = self.plastic_J[sel]
-                psi = np.array([_mixed_energy(m, c[i], F[sel][i], Jp[i], self.dim)
-                                for i in range(int(np.sum(sel)))])
-            elif isinstance(m, PLASTIC):
-                psi = _core.energy_density(m.to_core(), np.ascontiguousarray(F[sel]),
-                                           np.ascontiguousarray(self.plastic_J[sel]))
-            elif isinstance(m, NeoHookean):
-                tr = np.einsum("nij,nij->n", F[sel], F[sel])
-                lj = np.log(Jk)
-                psi = 0.5 * m.mu * (tr - self.dim) - m.mu * lj + 0.5 * m.lam * lj ** 2
-            else:
-                g = m.gamma
-                psi = m.bulk_modulus / g * ((Jk ** (1 - g) - 1) / (g - 1) + Jk - 1)
-            total += float(np.sum(V0[sel] * psi))
-        return total
+        """Σ V0 ψ(F_e) with each particle's (mixed) parameters: Neo-Hookean ψ = μ/2 (tr FᵀF −
+        d) − μ log J + λ/2 log² J; fluid ψ = K/γ [(J^{1−γ} − 1)/(γ − 1) + J − 1] (the EOS's
+        potential); Snow fixed-corotated with hardening, Sand/VonMises μ‖ε‖² + λ/2 tr²ε on
+        the Hencky strain of F_e (the core's energy.hpp and material.hpp)."""
+        return float(self._solver.elastic_energy())
 
     def gravitational_energy(self) -> float:
         return float(-np.sum(self.masses * (self.positions @ np.asarray(self.gravity))))
 
 
-def _mixed_energy(m: Mixture, c, F, Jp, dim) -> float:
-    p = _core.mix_params(m.to_core(range(m.num_phases)), [ph.to_core() for ph in m.phases], list(c))
-    F = np.ascontiguousarray(F[None])
-    if isinstance(m.kind_material, PLASTIC):
-        return float(_core.energy_density(p, F, np.array([Jp]))[0])
-    J = float(np.linalg.det(F[0]))
-    if isinstance(m.kind_material, NeoHookean):
-        lj = np.log(J)
-        return 0.5 * p.mu * (float(np.sum(F * F)) - dim) - p.mu * lj + 0.5 * p.lambda_ * lj ** 2
-    g = p.gamma
-    return p.bulk_modulus / g * ((J ** (1 - g) - 1) / (g - 1) + J - 1)
+def _add_field_views():
+    """A read-only property per state field of the core's table (mlsrk.fields): a NumPy
+    view into the solver's storage, in storage order (see `ids`)."""
+    dims = {"scalar": "(n,)", "vector": "(n, d)", "matrix": "(n, d, d)", "phases": "(n, k)"}
+    for f in _fields.CORE_FIELDS:
+        if not f["checkpoint"] or hasattr(Simulation, f["name"]):
+            continue
+        unit = f" ({f['unit']})" if f["unit"] not in ("", "1") else ""
+        doc = f"{dims[f['shape']]} {f['doc']}{unit}; a view in storage order (see ids)."
+        setattr(Simulation, f["name"], property(
+            lambda self, name=f["name"]: getattr(self._solver, name), doc=doc))
+
+
+_add_field_views()
+
+
+def _signature():
+    """Simulation's signature with every solver parameter as a keyword argument."""
+    import inspect
+
+    sig = inspect.signature(Simulation.__init__)
+    params = [q for q in sig.parameters.values() if q.kind != q.VAR_KEYWORD]
+    params += [inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=row["default"])
+               for name, row in SOLVER_PARAMETERS.items() if name != "spacing"]
+    return sig.replace(parameters=params)
+
+
+Simulation.__init__.__signature__ = _signature()
+Simulation.__doc__ += "".join(
+    f"\n    {name}: {row['doc']} ({row['unit'] + ', ' if row['unit'] else ''}{row['range']}; "
+    f"default {row['default']!r})." for name, row in SOLVER_PARAMETERS.items() if name != "spacing")

@@ -5,7 +5,11 @@
 #include <pybind11/stl.h>
 
 #include <optional>
+#include <type_traits>
 
+#include "mlsrk/energy.hpp"
+#include "mlsrk/hydrostatic.hpp"
+#include "mlsrk/material_models.hpp"
 #include "mlsrk/solver.hpp"
 #include "numpy_util.hpp"
 
@@ -34,6 +38,68 @@ py::array scalar_view(std::vector<T>& v, py::handle owner) {
                         v.data(), owner);
 }
 
+template <int Rows, int Cols>
+py::array view(std::vector<Eigen::Matrix<double, Rows, Cols>>& v, py::handle owner) {
+  return view_of<double>(v, owner);
+}
+template <class T>
+std::enable_if_t<std::is_arithmetic_v<T>, py::array> view(std::vector<T>& v, py::handle owner) {
+  return scalar_view(v, owner);
+}
+
+// One read-only view property per state field of for_each_field (particles.hpp).
+template <int Dim>
+void bind_state_views(py::class_<Solver<Dim>>& cls) {
+  ParticleData<Dim> none;
+  int count = 0;
+  for_each_field(none, [&](const ParticleFieldInfo& info, auto&) {
+    const int index = count++;
+    cls.def_property_readonly(info.name, [index](py::object self) {
+      py::array out;
+      int k = 0;
+      for_each_field(self.cast<Solver<Dim>&>().particles(), [&](const ParticleFieldInfo&, auto& v) {
+        if (k++ == index) out = view(v, self);
+      });
+      return out;
+    }, info.doc);
+  });
+}
+
+const char* shape_name(FieldShape s) {
+  static const char* names[] = {"scalar", "vector", "matrix", "phases"};
+  return names[static_cast<int>(s)];
+}
+
+py::dict field_dict(const ParticleFieldInfo& info, py::dtype dtype) {
+  static const char* when[] = {"always", "plastic", "mixture"};
+  py::dict d;
+  d["name"] = info.name;
+  d["frame_name"] = info.frame_name;
+  d["shape"] = shape_name(info.shape);
+  d["dtype"] = dtype;
+  d["unit"] = info.unit;
+  d["doc"] = info.doc;
+  d["checkpoint"] = info.checkpoint;
+  d["when"] = when[static_cast<int>(info.when)];
+  d["positive"] = info.positive;
+  return d;
+}
+
+// The per-particle field table for Python (mlsrk.fields): state fields, then derived ones.
+py::list particle_fields() {
+  py::list out;
+  ParticleData<2> none;
+  for_each_field(none, [&](const ParticleFieldInfo& info, auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    if constexpr (std::is_arithmetic_v<T>)
+      out.append(field_dict(info, py::dtype::of<T>()));
+    else
+      out.append(field_dict(info, py::dtype::of<double>()));
+  });
+  for (const auto& info : derived_field_table()) out.append(field_dict(info, py::dtype::of<double>()));
+  return out;
+}
+
 template <int Dim>
 Vec<Dim> vec_from(const std::vector<double>& v, const char* name) {
   if (v.size() != Dim)
@@ -46,7 +112,8 @@ Vec<Dim> vec_from(const std::vector<double>& v, const char* name) {
 template <int Dim>
 void bind_solver_dim(py::module_& m, const char* name) {
   using S = Solver<Dim>;
-  py::class_<S>(m, name)
+  py::class_<S> cls(m, name);
+  cls
       .def(py::init([](const SolverParams& params, const std::vector<double>& lo,
                        const std::vector<double>& hi, const std::vector<bool>& periodic,
                        const std::vector<double>& gravity) {
@@ -139,24 +206,30 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def("reset_timings", &S::reset_timings)
       .def("collider", [](S& s, int k) { return s.colliders().at(k); })
       .def("set_collider", [](S& s, int k, const Collider<Dim>& c) { s.colliders().at(k) = c; })
-      .def_property_readonly("positions", [](py::object self) { return view_of<double>(self.cast<S&>().particles().x, self); })
-      .def_property_readonly("velocities", [](py::object self) { return view_of<double>(self.cast<S&>().particles().u, self); })
-      .def_property_readonly("F", [](py::object self) { return view_of<double>(self.cast<S&>().particles().F, self); })
-      .def_property_readonly("stress", [](py::object self) { return view_of<double>(self.cast<S&>().particles().sigma, self); })
-      .def_property_readonly("velocity_gradient", [](py::object self) { return view_of<double>(self.cast<S&>().particles().L, self); })
-      .def_property_readonly("plastic_J", [](py::object self) { return scalar_view(self.cast<S&>().particles().Jp, self); })
-      .def_property_readonly("mixing_J", [](py::object self) { return scalar_view(self.cast<S&>().particles().Jr, self); })
-      .def_property_readonly("density_reference", [](py::object self) { return scalar_view(self.cast<S&>().particles().nd_ref, self); })
-      .def_property_readonly("concentrations", [](py::object self) { return view_of<double>(self.cast<S&>().particles().c, self); })
-      .def_property_readonly("volumes", [](py::object self) { return scalar_view(self.cast<S&>().particles().V, self); })
-      .def_property_readonly("rest_volumes", [](py::object self) { return scalar_view(self.cast<S&>().particles().V0, self); })
-      .def_property_readonly("masses", [](py::object self) { return scalar_view(self.cast<S&>().particles().m, self); })
-      .def_property_readonly("material", [](py::object self) { return scalar_view(self.cast<S&>().particles().material, self); })
-      .def_property_readonly("kinematic", [](py::object self) { return scalar_view(self.cast<S&>().particles().kinematic, self); })
-      .def_property_readonly("ids", [](py::object self) { return scalar_view(self.cast<S&>().particles().id, self); })
       .def_property_readonly("force", [](py::object self) { return view_of<double>(self.cast<S&>().force(), self); })
       .def_property_readonly("lumped_mass", [](py::object self) { return scalar_view(self.cast<S&>().lumped_mass(), self); })
-      .def_property_readonly("pressure", [](py::object self) { return scalar_view(self.cast<S&>().pressure(), self); });
+      .def_property_readonly("pressure", [](py::object self) { return scalar_view(self.cast<S&>().pressure(), self); })
+      .def("elastic_energy", [](const S& s) { return elastic_energy<Dim>(s.particles(), s.materials()); },
+           "Σ V0 ψ(F_e) with each particle's (mixed) parameters (energy.hpp).")
+      .def("set_hydrostatic", [](S& s, const std::vector<Index>& rows, int material,
+                                 const std::vector<double>& gravity) {
+             const MaterialParams& m = s.materials().at(material);
+             if (m.kind != MaterialKind::Fluid || m.phases != 0)
+               throw py::value_error("set_hydrostatic: material " + std::to_string(material) +
+                                     " is not a fluid");
+             for (Index r : rows)
+               if (r < 0 || r >= s.particles().size()) throw py::value_error("set_hydrostatic: row out of range");
+             const double h = s.params().spacing;
+             if (s.params().number_density) {
+               double C, kappa;
+               number_density_constants<Dim>(h, s.params().kernel_scale * h, C, kappa);
+               compress_hydrostatic<Dim>(s.particles(), rows, m, vec_from<Dim>(gravity, "gravity"), h, kappa);
+             } else {
+               set_hydrostatic<Dim>(s.particles(), rows, m, vec_from<Dim>(gravity, "gravity"), h);
+             }
+           }, py::arg("rows"), py::arg("material"), py::arg("gravity"),
+           "Hydrostatic start of the fluid particles `rows` (storage rows) of `material` (hydrostatic.hpp).");
+  bind_state_views<Dim>(cls);
 
   py::class_<Collider<Dim>>(m, (std::string("Collider") + std::to_string(Dim) + "d").c_str())
       .def(py::init<>())
@@ -178,17 +251,124 @@ void bind_solver_dim(py::module_& m, const char* name) {
       });
 }
 
+
+// MaterialKind (one value per model), the model table for Python (mlsrk.materials generates
+// its classes from it), material_params (the user's values → MaterialParams, checked) and
+// may_join_mixture, the mixing rule (material_models.hpp).
+void bind_material_models(py::module_& m) {
+  py::enum_<MaterialKind> kinds(m, "MaterialKind");
+  for (const MaterialModel& model : material_models()) kinds.value(model.name, model.kind);
+  m.def("material_models", []() {
+    py::list out;
+    for (const MaterialModel& model : material_models()) {
+      py::list params;
+      for (const MaterialParamInfo& p : model.params) {
+        py::dict d;
+        d["name"] = p.name;
+        d["required"] = std::isinf(p.default_value);
+        d["default"] = p.optional && std::isnan(p.default_value) ? py::none()
+                       : p.is_bool ? py::object(py::bool_(p.default_value != 0.0))
+                                   : py::object(py::float_(p.default_value));
+        d["lo"] = p.lo;
+        d["hi"] = p.hi;
+        d["lo_open"] = p.lo_open;
+        d["hi_open"] = p.hi_open;
+        d["unit"] = p.unit;
+        d["doc"] = p.doc;
+        d["kind"] = p.is_bool ? "bool" : "real";
+        d["optional"] = p.optional;
+        d["true_value"] = p.true_value;
+        params.append(d);
+      }
+      py::dict d;
+      d["name"] = model.name;
+      d["paper"] = model.paper;
+      d["kind"] = model.kind;
+      d["plastic"] = is_plastic(model.kind);
+      d["doc"] = model.doc;
+      d["params"] = params;
+      d["fluid_phases"] = model.fluid_phases;
+      out.append(d);
+    }
+    return out;
+  }, "The material model table (material_models.hpp): one dict per model.");
+  m.def("material_params", [](const std::string& name, const std::vector<double>& values) {
+    const MaterialModel* model = find_material_model(name);
+    if (!model) throw py::value_error("unknown material model " + name);
+    check_material(*model, values);
+    return model->to_params(values);
+  }, py::arg("model"), py::arg("values"),
+     "MaterialParams of `model` from its parameters' values (NaN: unset), checked: ValueError "
+     "naming the parameter, value and range.");
+  m.def("may_join_mixture", &may_join_mixture, py::arg("mixture"), py::arg("phase"),
+        "Whether a phase of kind `phase` may join a mixture of kind `mixture`.");
+}
+
+// SolverParams with one property per row of solver_param_table (a choice as its name),
+// check_solver_params, and solver_parameters(): the table for Python (mlsrk.parameters).
+void bind_solver_params(py::module_& m) {
+  auto cls = py::class_<SolverParams>(m, "SolverParams").def(py::init<>());
+  for (const SolverParamInfo& info : solver_param_table()) {
+    const SolverParamInfo* row = &info;
+    py::cpp_function getter([row](const SolverParams& p) -> py::object {
+      const double v = row->get(p);
+      if (row->is_choice()) return py::str(row->choices[v != 0.0]);
+      if (row->is_bool()) return py::bool_(v != 0.0);
+      if (row->is_int()) return py::int_(static_cast<long long>(v));
+      return py::float_(v);
+    });
+    py::cpp_function setter([row](SolverParams& p, py::object v) {
+      if (row->is_choice()) {
+        const std::string s = v.cast<std::string>();
+        if (s != row->choices[0] && s != row->choices[1])
+          throw py::value_error(std::string(row->name) + " must be " + range_text(*row) +
+                                ", got \"" + s + "\"");
+        row->set(p, s == row->choices[1]);
+      } else if (row->is_bool()) {
+        row->set(p, v.cast<bool>());
+      } else if (row->is_int()) {
+        row->set(p, static_cast<double>(v.cast<long long>()));
+      } else {
+        row->set(p, v.cast<double>());
+      }
+    });
+    cls.def_property(info.name, getter, setter, info.doc);
+  }
+  m.def("check_solver_params", &check_solver_params, py::arg("params"),
+        "Raises ValueError naming the first parameter out of its range.");
+  m.def("solver_param_in_range", [](const std::string& name, double v) {
+    const SolverParamInfo* info = find_solver_param(name);
+    if (!info) throw py::value_error("unknown solver parameter " + name);
+    return in_range(*info, v);
+  }, py::arg("name"), py::arg("value"));
+  m.def("solver_parameters", []() {
+    py::list out;
+    for (const SolverParamInfo& info : solver_param_table()) {
+      py::dict d;
+      d["name"] = info.name;
+      d["kind"] = info.kind();
+      d["default"] = py::getattr(py::cast(SolverParams{}), info.name);
+      d["lo"] = info.lo;
+      d["hi"] = info.hi;
+      d["lo_open"] = info.lo_open;
+      d["hi_open"] = info.hi_open;
+      d["range"] = range_text(info);
+      d["unit"] = info.unit;
+      d["doc"] = info.doc;
+      d["note"] = info.note;
+      d["choices"] = info.choices;
+      out.append(d);
+    }
+    return out;
+  }, "The solver parameter table (solver_params.hpp): one dict per parameter.");
+}
+
 }  // namespace
 
 void bind_solver(py::module_& m) {
   py::register_exception<DivergenceError>(m, "DivergenceError", PyExc_RuntimeError);
 
-  py::enum_<MaterialKind>(m, "MaterialKind")
-      .value("Fluid", MaterialKind::Fluid)
-      .value("NeoHookean", MaterialKind::NeoHookean)
-      .value("Snow", MaterialKind::Snow)
-      .value("Sand", MaterialKind::Sand)
-      .value("VonMises", MaterialKind::VonMises);
+  bind_material_models(m);
   py::enum_<MixRule>(m, "MixRule")
       .value("Linear", MixRule::Linear)
       .value("Geometric", MixRule::Geometric)
@@ -234,23 +414,9 @@ void bind_solver(py::module_& m) {
       .def_readwrite("yield_rule", &MaterialParams::yield_rule)
       .def("sound_speed", &MaterialParams::sound_speed);
 
-  py::class_<SolverParams>(m, "SolverParams")
-      .def(py::init<>())
-      .def_readwrite("spacing", &SolverParams::spacing)
-      .def_readwrite("kernel_scale", &SolverParams::kernel_scale)
-      .def_readwrite("regularization", &SolverParams::regularization)
-      .def_readwrite("guard", &SolverParams::guard)
-      .def_readwrite("blending", &SolverParams::blending)
-      .def_readwrite("cfl", &SolverParams::cfl)
-      .def_readwrite("dt_max", &SolverParams::dt_max)
-      .def_readwrite("mass_floor", &SolverParams::mass_floor)
-      .def_readwrite("conservative", &SolverParams::conservative)
-      .def_readwrite("filter", &SolverParams::filter)
-      .def_readwrite("number_density", &SolverParams::number_density)
-      .def_readwrite("contact_distance", &SolverParams::contact_distance)
-      .def_readwrite("reorder_interval", &SolverParams::reorder_interval)
-      .def_readwrite("shifting", &SolverParams::shifting)
-      .def_readwrite("damping", &SolverParams::damping);
+  bind_solver_params(m);
+  m.def("particle_fields", &particle_fields,
+        "The per-particle field table (particles.hpp, particle_fields.hpp): one dict per field.");
 
   py::enum_<FreeEnergy>(m, "FreeEnergy")
       .value("DoubleWell", FreeEnergy::DoubleWell)
