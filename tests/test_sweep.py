@@ -31,11 +31,12 @@ UNTIL = 0.1
 
 
 def _impact_scene() -> dict:
-    """The tiny scene with its rubber ball thrown at 10 m/s, near the ball's sound speed
-    (13 m/s): stable at cfl 0.25 and 0.5 (175 and 90 steps to 0.1 s), while at cfl 1 the
-    impact runs away at step 28 (t = 0.044 s) and the core raises DivergenceError."""
+    """The tiny scene with its rubber ball thrown at 14 m/s, just above the ball's sound
+    speed (13 m/s): stable at cfl 0.25 and 0.5 (193 and 105 steps to 0.1 s), while at
+    cfl 1 the impact runs away at step 15 (t = 0.027 s) and the core raises
+    DivergenceError. (At 10 m/s cfl 1 ran through with the number-density default.)"""
     d = tomllib.loads(TINY)
-    d["bodies"][1]["velocity"] = [-10.0, 0.0]
+    d["bodies"][1]["velocity"] = [-14.0, 0.0]
     return d
 
 
