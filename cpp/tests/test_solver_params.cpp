@@ -41,7 +41,8 @@ int main() {
   const SolverParams p;
   CHECK(find_solver_param("blending")->default_value() == p.blending);
   CHECK(find_solver_param("reorder_interval")->default_value() == p.reorder_interval);
-  CHECK(find_solver_param("fluid_pressure")->default_value() == 0.0);
+  CHECK(find_solver_param("fluid_pressure")->default_value() == (p.number_density ? 1.0 : 0.0));
+  CHECK(p.number_density);  // the default fluid pressure: the number-density share
   check_solver_params(p);  // the defaults pass
 
   // A bad value: the error names parameter, value and range.
