@@ -289,6 +289,7 @@ void Solver<Dim>::volume_pass() {
   const Mat<Dim> I = Mat<Dim>::Identity();
   const bool extended = plastic_ || mixed_;
   nd_share_.assign(static_cast<size_t>(n), 0.0);
+  if (params_.number_density) nd_dwr_.resize(static_cast<size_t>(neighbors_.offsets[n]));
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
     const MaterialParams& mat = materials_[p_.material[i]];
@@ -317,9 +318,12 @@ void Solver<Dim>::volume_pass() {
       Vec<Dim> first = Vec<Dim>::Zero();
       for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
         const Vec<Dim> d = domain_.displacement(p_.x[i], wx_[neighbors_.indices[s]]);
-        const double w = radial_kernel(d.norm(), inv_a);
+        const double r = d.norm();
+        const double w = radial_kernel(r, inv_a);
         sum += w;
         first += w * d * inv_a;
+        // W'(r)/r for the pair forces of force_gather
+        nd_dwr_[s] = radial_kernel_derivative_over_r(r, inv_a);
       }
       const double t = std::clamp((0.1 - first.norm() / sum) / 0.05, 0.0, 1.0);
       const double weight = t * t * (3.0 - 2.0 * t);
@@ -329,7 +333,9 @@ void Solver<Dim>::volume_pass() {
       double& ref = p_.nd_ref[i];
       if (!(ref > 0.0)) ref = J / raw;
       else if (weight < 1.0) ref = std::pow(ref, weight) * std::pow(J / raw, 1.0 - weight);
-      const double J_config = ref * raw;
+      // Bounded against the rate form (number_density.hpp, kConfigurationBound): a particle
+      // pressed onto its own wall image or into a clump must not see its volume collapse.
+      const double J_config = std::clamp(ref * raw, J * kConfigurationBound, J / kConfigurationBound);
       // J = J_F^{1−s} J_config^s with s = θ w (number_density.hpp): the share s of the
       // pressure acts through the pair forces, the rest through the Galerkin force, and F
       // keeps the rate form's J_F (J_state) so that the two stay distinct.
@@ -459,10 +465,12 @@ void Solver<Dim>::stress_pass() {
   // and acts through pair forces (number_density.hpp).
   wpair_.assign(static_cast<size_t>(total), 0.0);
   if (params_.number_density) {
+    wfluid_.resize(static_cast<size_t>(total));
 #pragma omp parallel for schedule(static) if (parallel_items(total))
     for (Index k = 0; k < total; ++k) {
       const Index src = k < n ? k : ghosts_.source[k - n];
-      if (materials_[p_.material[src]].kind != MaterialKind::Fluid) continue;
+      wfluid_[k] = materials_[p_.material[src]].kind == MaterialKind::Fluid;
+      if (!wfluid_[k]) continue;
       const double share = nd_share_[src] * (-wsigma_[k].trace() / Dim);
       wpair_[k] = share;
       wsigma_[k] += share * Mat<Dim>::Identity();
@@ -494,23 +502,23 @@ void Solver<Dim>::force_gather() {
     if (params_.number_density) {
       // f_i = −Σ_j (p_i V_i² + p_j V_j²) W'(r_ij) e_ij / (κ C) (number_density.hpp); a
       // neighbor of another material takes the fluid particle's pressure.
+      // W'(r)/r comes from the volume pass for fluid rows (nd_dwr_), and is evaluated here
+      // for the rows of other materials next to a fluid.
       const double Pi = wpair_[i], Vi2 = p_.V[i] * p_.V[i];
+      const bool fluid_i = wfluid_[i] != 0;
+      const double scale = 1.0 / (nd_kappa_ * nd_C_);
       for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
         const Index j = neighbors_.indices[s];
         if (j == i) continue;
-        const Index src = j < n ? j : ghosts_.source[j - n];
-        const bool fluid_i = materials_[p_.material[i]].kind == MaterialKind::Fluid;
-        const bool fluid_j = materials_[p_.material[src]].kind == MaterialKind::Fluid;
+        const bool fluid_j = wfluid_[j] != 0;
         if (!fluid_i && !fluid_j) continue;
         const double Pj = wpair_[j];
         const double Vj2 = wV_[j] * wV_[j];
         const double term = fluid_i && fluid_j ? Pi * Vi2 + Pj * Vj2 : (fluid_i ? Pi : Pj) * (Vi2 + Vj2);
         if (term == 0.0) continue;
         const Vec<Dim> d = domain_.displacement(wx_[j], p_.x[i]);  // x_i − x_j
-        const double r = d.norm();
-        if (!(r > 0.0)) continue;
-        const double dB = radial_kernel_derivative(r, inv_a);
-        f -= (term * dB / (nd_kappa_ * nd_C_ * r)) * d;
+        const double dwr = fluid_i ? nd_dwr_[s] : radial_kernel_derivative_over_r(d.norm(), inv_a);
+        f -= (term * dwr * scale) * d;
       }
     }
     force_[i] = f;

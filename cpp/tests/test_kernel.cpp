@@ -1,6 +1,9 @@
 // Cubic B-spline kernel (docs/design.md §1): hand values of B and Φ, derivatives against
-// central finite differences, normalization ∫B = 1 and ∫Φ = 1 in 2D and 3D.
+// central finite differences, normalization ∫B = 1 and ∫Φ = 1 in 2D and 3D; the Wendland C2
+// kernel of the number-density pressure (number_density.hpp): W' against finite
+// differences, W'/r against W' / r.
 #include "mlsrk/kernel.hpp"
+#include "mlsrk/number_density.hpp"
 
 #include <vector>
 
@@ -143,9 +146,25 @@ void test_phi_integral() {
   CHECK_NEAR(integral, 1.0, 1e-13);
 }
 
+void test_radial_kernel() {
+  const double inv_a = 1.0 / 0.013, h = 1e-7;
+  for (double r : {0.0, 0.001, 0.006, 0.013, 0.02, 0.0259, 0.026, 0.03}) {
+    ScopedContext ctx(format("r = %g", r));
+    const double dW = radial_kernel_derivative(r, inv_a);
+    if (r > h) {
+      const double fd = (radial_kernel(r + h, inv_a) - radial_kernel(r - h, inv_a)) / (2 * h);
+      CHECK_NEAR(dW, fd, 1e-5 * inv_a);
+    }
+    if (r > 0.0) CHECK_NEAR(radial_kernel_derivative_over_r(r, inv_a) * r, dW, 1e-13 * inv_a);
+  }
+  CHECK(radial_kernel_derivative_over_r(0.03, inv_a) == 0.0);  // outside the support 2a
+  CHECK_NEAR(radial_kernel_derivative_over_r(0.0, inv_a), -5.0 * inv_a * inv_a, 1e-9);
+}
+
 }  // namespace
 
 int main() {
+  test_radial_kernel();
   test_hand_values();
   test_phi_hand_values();
   test_bspline_fd();

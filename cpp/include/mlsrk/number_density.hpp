@@ -59,6 +59,11 @@ namespace mlsrk {
 inline constexpr double kNumberDensityShare = 0.2;
 // r of the header comment (per step).
 inline constexpr double kRateFormRelaxation = 0.01;
+// J_config is kept within [b, 1/b] of the rate form's J: without the bound the water of
+// the galton_board scene, splashing onto its pegs at 3 m/s, ran away at t = 0.57 s (a
+// particle pressed onto its own mirror image sees a near-zero volume and a pressure of
+// order K). The resting-column and lattice deviations are 1e-3 and smaller.
+inline constexpr double kConfigurationBound = 0.9;
 
 // Wendland C2 W(q) = (1 − q/2)⁴ (1 + 2q), q = r/a < 2 (unnormalized: C absorbs it).
 inline double radial_kernel(double r, double inv_a) {
@@ -74,6 +79,14 @@ inline double radial_kernel_derivative(double r, double inv_a) {
   if (q >= 2.0) return 0.0;
   const double t = 1.0 - 0.5 * q;
   return inv_a * (-5.0 * q * t * t * t);
+}
+
+// W'(r)/r, finite at r = 0 (W'(q)/q = −5 t³ / a with t = 1 − q/2): no division per pair.
+inline double radial_kernel_derivative_over_r(double r, double inv_a) {
+  const double q = r * inv_a;
+  if (q >= 2.0) return 0.0;
+  const double t = 1.0 - 0.5 * q;
+  return -5.0 * inv_a * inv_a * t * t * t;
 }
 
 // Sums over the square lattice of spacing Δx (self included) of W(r) and of −W'(r) r / d.

@@ -169,6 +169,8 @@ class Solver {
   CorrectionCache<Dim> cache_;
   PairTable<Dim> pairs_;
   double nd_C_ = 1.0, nd_kappa_ = 1.0;  // C and κ of number_density.hpp
+  std::vector<double> nd_dwr_;        // per neighbor-list entry of a fluid row: W'(r)/r (number_density.hpp)
+  std::vector<std::uint8_t> wfluid_;  // per row incl. ghosts: 1 for a fluid (the pair forces')
   std::vector<double> nd_share_;  // per particle: share of its pressure through pair forces
   std::vector<Vec<Dim>> force_, uh_, shift_;
   // boundary pass: nearest obstacle in range (−1: none), its normal, the obstacles' impulse
