@@ -63,3 +63,26 @@ def test_mismatched_scene_is_refused(tmp_path):
     other.add(mlsrk.Box((0, 0), (0.1, 0.1)), mlsrk.Fluid(density=1000.0, bulk_modulus=1e5))
     with pytest.raises(ValueError, match="particles"):
         other.load_checkpoint(tmp_path / "c.h5")
+
+
+def test_checkpoint_without_the_density_reference_still_loads(tmp_path):
+    """A checkpoint written before density_reference existed: the field is restored as 0,
+    which the core reads as "set it from the state at the next step" (number_density.hpp),
+    so the run continues close to the uninterrupted one instead of being refused."""
+    a = build(2)
+    a.advance(0.02)
+    a.save_checkpoint(tmp_path / "c.h5")
+    with h5py.File(tmp_path / "c.h5", "a") as f:
+        del f["particles/density_reference"]
+    a.advance(0.05)
+    b = build(2)
+    b.load_checkpoint(tmp_path / "c.h5")
+    assert np.all(b._solver.density_reference == 0.0)
+    b.advance(0.05)
+    fluid = b.material_ids == 0  # the water (solids carry no reference)
+    assert np.all(b._solver.density_reference[fluid] > 0.0)
+    assert np.all(b._solver.density_reference[~fluid] == 0.0)
+    order_a, order_b = np.argsort(a.ids), np.argsort(b.ids)
+    drift = np.abs(a.positions[order_a] - b.positions[order_b]).max() / a.spacing
+    print(f"largest position difference after 0.03 s: {drift:.2e} spacings")
+    assert drift < 5e-3  # 1.15e-3 measured
