@@ -62,7 +62,9 @@ inline constexpr double kRateFormRelaxation = 0.01;
 // J_config is kept within [b, 1/b] of the rate form's J: without the bound the water of
 // the galton_board scene, splashing onto its pegs at 3 m/s, ran away at t = 0.57 s (a
 // particle pressed onto its own mirror image sees a near-zero volume and a pressure of
-// order K). The resting-column and lattice deviations are 1e-3 and smaller.
+// order K). The resting-column and lattice deviations are 1e-3 and smaller. b = 0.97
+// made the dam break's spray worse (15.75 / 14.37 % lone particles at 1 / 2 s, against
+// 14.25 / 9.88 % with 0.9).
 inline constexpr double kConfigurationBound = 0.9;
 
 // Wendland C2 W(q) = (1 − q/2)⁴ (1 + 2q), q = r/a < 2 (unnormalized: C absorbs it).
