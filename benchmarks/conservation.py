@@ -86,7 +86,7 @@ def main():
     ap.add_argument("--steps-column", type=int, default=12000)
     ap.add_argument("--out", default="benchmarks/out")
     args = ap.parse_args()
-    schemes = {"talk": {"conservative": False}, "conservative": {"conservative": True}}
+    schemes = {"talk": {"conservative": False, "fluid_pressure": "galerkin"}, "conservative": {"conservative": True}}
     records = []
 
     def emit(rec):

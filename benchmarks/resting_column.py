@@ -16,7 +16,7 @@ import numpy as np
 import mlsrk
 
 G = 9.81
-SCHEMES = {"talk": {"conservative": False},
+SCHEMES = {"talk": {"conservative": False, "fluid_pressure": "galerkin"},
            "default": {},  # conservative, the rate-form (Galerkin) pressure
            "number_density": {"fluid_pressure": "number_density"}}  # conservative
 
