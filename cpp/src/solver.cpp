@@ -1,5 +1,6 @@
 #include "mlsrk/solver.hpp"
 #include "mlsrk/parallel.hpp"
+#include "mlsrk/pass_timer.hpp"
 
 #include "mlsrk/connected_components.hpp"
 #include "mlsrk/fused_correction.hpp"
@@ -18,19 +19,6 @@
 namespace mlsrk {
 
 namespace {
-// Adds the wall time of its scope to one pass's total.
-class PassTimer {
- public:
-  explicit PassTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
-  ~PassTimer() {
-    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
-
- private:
-  double& total_;
-  std::chrono::steady_clock::time_point start_;
-};
-
 // v^{1/d}: sqrt and cbrt are 3-10x cheaper than std::pow, which was 5 % of a 2D step.
 template <int Dim>
 double root_d(double v) {
@@ -193,9 +181,15 @@ double Solver<Dim>::stable_dt() const {
   for (Index i = 0; i < n; ++i) u_max = std::max(u_max, p_.u[i].norm());
   const double h = params_.spacing;
   double dt = params_.dt_max;
-  if (c_max + u_max > 0.0) dt = std::min(dt, params_.cfl * h / (c_max + u_max));
-  // Explicit diffusion: Δt ≤ Δx² / (2 d ν), with a safety factor.
-  if (nu_max > 0.0) dt = std::min(dt, 0.5 * h * h / (2.0 * Dim * nu_max));
+  if (params_.implicit) {
+    // Pressure, viscosity and elastic stress are implicit (implicit_step.hpp): only the
+    // motion bounds the step.
+    if (u_max > 0.0) dt = std::min(dt, params_.cfl * h / u_max);
+  } else {
+    if (c_max + u_max > 0.0) dt = std::min(dt, params_.cfl * h / (c_max + u_max));
+    // Explicit diffusion: Δt ≤ Δx² / (2 d ν), with a safety factor.
+    if (nu_max > 0.0) dt = std::min(dt, 0.5 * h * h / (2.0 * Dim * nu_max));
+  }
   const double g = gravity_.norm();
   if (g > 0.0) dt = std::min(dt, 0.25 * std::sqrt(h / g));
   return dt;
@@ -212,6 +206,7 @@ double Solver<Dim>::step(double dt) {
   correction_pass();
   stress_pass();
   momentum_pass(dt);
+  if (params_.implicit) implicit_pass(dt);
   boundary_pass(dt);
   if (phase_params_.enabled) phase_field_pass(dt);
   deformation_pass(dt);
@@ -289,7 +284,10 @@ void Solver<Dim>::volume_pass() {
   const Mat<Dim> I = Mat<Dim>::Identity();
   const bool extended = plastic_ || mixed_;
   nd_share_.assign(static_cast<size_t>(n), 0.0);
-  if (params_.number_density) nd_dwr_.resize(static_cast<size_t>(neighbors_.offsets[n]));
+  if (params_.number_density) {
+    nd_dwr_.resize(static_cast<size_t>(neighbors_.offsets[n]));
+    nd_sum_.assign(static_cast<size_t>(n), 0.0);
+  }
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
     const MaterialParams& mat = materials_[p_.material[i]];
@@ -325,6 +323,7 @@ void Solver<Dim>::volume_pass() {
         // W'(r)/r for the pair forces of force_gather
         nd_dwr_[s] = radial_kernel_derivative_over_r(r, inv_a);
       }
+      nd_sum_[i] = sum;
       const double t = std::clamp((0.1 - first.norm() / sum) / 0.05, 0.0, 1.0);
       const double weight = t * t * (3.0 - 2.0 * t);
       // The reference (number_density.hpp): where the pair forces do not act (weight 0,
@@ -428,19 +427,22 @@ void Solver<Dim>::stress_pass() {
   PassTimer timer(timings_[kStress]);
   const Index n = p_.size();
   pressure_.resize(static_cast<size_t>(n));
+  // The implicit step integrates the viscous stress itself (implicit_step.hpp).
+  const Mat<Dim> no_rate = Mat<Dim>::Zero();
+  auto rate = [&](Index i) -> const Mat<Dim>& { return params_.implicit ? no_rate : p_.L[i]; };
   if (plastic_ || mixed_) {
     // Plastic stress from F_e and J_p, parameters mixed from c, volume J_e J_p J_r.
 #pragma omp parallel for schedule(static) if (parallel_items(n))
     for (Index i = 0; i < n; ++i) {
       const MaterialParams& mat = materials_[p_.material[i]];
       const MaterialParams& par = mat.phases > 0 ? mix_params(mat, materials_, p_.c[i]) : mat;
-      p_.sigma[i] = cauchy_stress<Dim>(par, stress_F(i), p_.L[i], p_.Jp[i], p_.Jp[i] * p_.Jr[i]);
+      p_.sigma[i] = cauchy_stress<Dim>(par, stress_F(i), rate(i), p_.Jp[i], p_.Jp[i] * p_.Jr[i]);
       pressure_[i] = -p_.sigma[i].trace() / Dim;
     }
   } else {
 #pragma omp parallel for schedule(static) if (parallel_items(n))
     for (Index i = 0; i < n; ++i) {
-      p_.sigma[i] = cauchy_stress<Dim>(materials_[p_.material[i]], stress_F(i), p_.L[i]);
+      p_.sigma[i] = cauchy_stress<Dim>(materials_[p_.material[i]], stress_F(i), rate(i));
       pressure_[i] = -p_.sigma[i].trace() / Dim;
     }
   }

@@ -59,6 +59,9 @@ class RunSummary:
     simulated_seconds: float
     timings: dict = field(default_factory=dict)
     output: str | None = None
+    # time_integration="implicit": solves and CG iterations of this run, the largest final
+    # relative residual so far (Simulation.implicit_stats); empty for explicit runs.
+    implicit: dict = field(default_factory=dict)
 
     def __str__(self) -> str:
         total = sum(self.timings.values()) or 1.0
@@ -66,8 +69,14 @@ class RunSummary:
                            for k, v in self.timings.items() if v > 0)
         rate = self.steps / self.wall_seconds if self.wall_seconds > 0 else float("nan")
         out = f" -> {self.output}" if self.output else ""
-        return (f"{self.steps} steps, {self.frames} frames, {self.simulated_seconds:.4g} s simulated "
+        text = (f"{self.steps} steps, {self.frames} frames, {self.simulated_seconds:.4g} s simulated "
                 f"in {self.wall_seconds:.2f} s wall ({rate:.0f} steps/s){out}\n  passes: {passes}")
+        if self.implicit.get("solves"):
+            imp = self.implicit
+            text += (f"\n  implicit: {imp['solves']} solves, {imp['total_iterations']} CG iterations "
+                     f"({imp['total_iterations'] / imp['solves']:.1f} per step), largest residual "
+                     f"{imp['max_residual']:.2g}")
+        return text
 
 
 class Simulation:
@@ -704,6 +713,7 @@ class Simulation:
                                                                **(attributes or {})})
         bar = None
         steps0, wall0 = self.steps, _time.perf_counter()
+        implicit0 = self.implicit_stats
         self._solver.reset_timings()
         try:
             if writer is not None and writer.num_frames == 0:
@@ -744,8 +754,14 @@ class Simulation:
         if writer is not None:
             path = writer.path
             writer.close()
+        implicit = {}
+        if self.params.time_integration == "implicit":
+            now = self.implicit_stats
+            implicit = {"solves": now["solves"] - implicit0["solves"],
+                        "total_iterations": now["total_iterations"] - implicit0["total_iterations"],
+                        "max_residual": now["max_residual"]}
         return RunSummary(self.steps - steps0, len(times), _time.perf_counter() - wall0,
-                          self.time - t0, self.timings, path)
+                          self.time - t0, self.timings, path, implicit)
 
     def field_names(self) -> list:
         """Names of the per-particle fields a results file of this simulation can hold
@@ -966,6 +982,13 @@ class Simulation:
 
     def reset_timings(self) -> None:
         self._solver.reset_timings()
+
+    @property
+    def implicit_stats(self) -> dict:
+        """The implicit step's conjugate gradients (time_integration="implicit"):
+        iterations and relative residual of the last step, total_iterations and solves
+        since the simulation began, max_residual the largest final residual of any step."""
+        return dict(self._solver.implicit_stats)
 
     def collider_position(self, k: int) -> np.ndarray:
         return np.asarray(self._solver.collider(k).center)

@@ -11,6 +11,7 @@
 
 #include "mlsrk/collider.hpp"
 #include "mlsrk/correction.hpp"
+#include "mlsrk/implicit_step.hpp"
 #include "mlsrk/material.hpp"
 #include "mlsrk/mixture.hpp"
 #include "mlsrk/neighbor_grid.hpp"
@@ -34,6 +35,7 @@ enum Pass : int {
   kCorrection,
   kStress,
   kMomentum,
+  kImplicit,
   kBoundary,
   kPhaseField,
   kDeformation,
@@ -45,7 +47,7 @@ enum Pass : int {
 };
 inline const char* pass_name(int p) {
   static const char* names[kPassCount] = {"neighbors", "volume", "correction", "stress",
-                                          "momentum",  "boundary", "phase_field", "deformation",
+                                          "momentum",  "implicit", "boundary", "phase_field", "deformation",
                                           "plasticity", "filter", "advection", "check"};
   return names[p];
 }
@@ -103,6 +105,8 @@ class Solver {
   void set_steps(Index s) { steps_ = s; }
   double last_dt() const { return last_dt_; }
   const std::array<double, kPassCount>& timings() const { return timings_; }
+  // Iterations and residuals of the implicit solves (time_integration = "implicit").
+  const ImplicitStats& implicit_stats() const { return implicit_stats_; }
   void reset_timings() { timings_.fill(0.0); }
 
  private:
@@ -117,6 +121,11 @@ class Solver {
   void momentum_pass(double dt);
   double update_mass(Index i) const;  // the mass that divides f_i in the momentum update
   void boundary_pass(double dt);
+  // 3b. time_integration = "implicit": the stiff stress increment solved for (implicit_step.hpp)
+  void implicit_pass(double dt);
+  void stiff_coefficients(double dt);  // the tangents of implicit_step.hpp per work row
+  // F(u) of implicit_step.hpp (1) for the velocities of every work row.
+  void stiff_force(const std::vector<Vec<Dim>>& wvel, double dt, std::vector<Vec<Dim>>& out);
   // 6. velocity gradient, interpolated velocity, F update; F_r from c, return mapping
   void deformation_pass(double dt);
   void plasticity_pass(double dt);
@@ -180,6 +189,13 @@ class Solver {
   std::vector<Vec<Dim>> filtered_, blend_, drift_, wall_blend_;
   std::vector<Vec<Dim>> wall_pull_;  // Σ over wall ghosts and kinematic g of N_g(x_i) (u_g − u_i)
   std::vector<Index> component_;  // connected component of each particle (conservative scheme)
+  // implicit step (implicit_step.hpp): per work row the Galerkin tangent τ = V (a tr L I +
+  // b (L + Lᵀ)) and the number-density β; per neighbor entry (W'/r)(x_i − x_j); work arrays
+  std::vector<double> wstiff_a_, wstiff_b_, wnd_beta_, nd_sum_;
+  std::vector<Vec<Dim>> nd_pair_vec_, wvel_, implicit_rhs_, implicit_delta_, stiff_out_;
+  std::vector<Mat<Dim>> wtau_;
+  std::vector<double> wgnd_, implicit_inv_diag_;
+  ImplicitStats implicit_stats_;
   PhaseFieldParams phase_params_;
   PhaseField<Dim> phase_;
 

@@ -34,6 +34,9 @@ struct SolverParams {
   int reorder_interval = 50;
   double shifting = 0.0;
   double damping = 0.0;
+  bool implicit = false;  // the table's time_integration: "explicit" (false) or "implicit"
+  double implicit_tolerance = 1e-4;
+  int implicit_max_iterations = 200;
 };
 
 // One row of the table. Numbers lie in [lo, hi] (an end open where marked; hi = ∞ for
@@ -122,6 +125,17 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
        "mass-proportional velocity damping rate c: du/dt = f/m + g − c u, integrated "
        "implicitly (any c is stable); for quasi-static problems (dynamic relaxation); it slows "
        "every motion relative to the fixed frame (free fall ends at g/c). 0: off"},
+      {"time_integration", &SolverParams::implicit, 0.0, 1.0, false, false, "",
+       "\"explicit\" (the default: Δt ≤ cfl Δx/(c + |u|), the viscous limit Δx²/(4dν) and "
+       "0.25 √(Δx/g)) or \"implicit\" (pressure, viscosity and elastic stress by a linearly "
+       "implicit backward Euler step solved with conjugate gradients, so Δt ≤ cfl Δx/|u| and "
+       "0.25 √(Δx/g) only; implicit_step.hpp, docs/design.md §11)",
+       {"explicit", "implicit"}},
+      {"implicit_tolerance", &SolverParams::implicit_tolerance, 0.0, 1.0, true, true, "1",
+       "relative residual ‖r‖/‖b‖ at which the implicit step's conjugate gradients stop"},
+      {"implicit_max_iterations", &SolverParams::implicit_max_iterations, 1.0, inf, false, false, "",
+       "conjugate-gradient iterations per implicit step; a step that has not reached "
+       "implicit_tolerance by then stops the run with an error naming the step"},
   };
   return table;
 }

@@ -35,6 +35,10 @@ struct WallGhosts {
     const Vec<Dim> rel = u - wall_velocity[k];
     return wall_velocity[k] + (sticky[k] ? Vec<Dim>(-rel) : Vec<Dim>(reflection[k] * rel));
   }
+  // The linear part of velocity(): the image's change for a change du of its source's.
+  Vec<Dim> velocity_change(Index k, const Vec<Dim>& du) const {
+    return sticky[k] ? Vec<Dim>(-du) : Vec<Dim>(reflection[k] * du);
+  }
   Mat<Dim> stress(Index k, const Mat<Dim>& s) const {
     // A sticky image reverses the velocity (the image through a point of the wall, −I),
     // so its shear rate across the wall has the particle's sign, and so has its stress:

@@ -204,6 +204,16 @@ void bind_solver_dim(py::module_& m, const char* name) {
              return d;
            })
       .def("reset_timings", &S::reset_timings)
+      .def_property_readonly("implicit_stats", [](const S& s) {
+             const ImplicitStats& st = s.implicit_stats();
+             py::dict d;
+             d["iterations"] = st.iterations;
+             d["residual"] = st.residual;
+             d["total_iterations"] = st.total_iterations;
+             d["solves"] = st.solves;
+             d["max_residual"] = st.max_residual;
+             return d;
+           })
       .def("collider", [](S& s, int k) { return s.colliders().at(k); })
       .def("set_collider", [](S& s, int k, const Collider<Dim>& c) { s.colliders().at(k) = c; })
       .def_property_readonly("force", [](py::object self) { return view_of<double>(self.cast<S&>().force(), self); })

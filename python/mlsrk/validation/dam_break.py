@@ -12,13 +12,15 @@ from .reference import martin_moyce
 
 
 def dam_break(dim: int = 2, cells: int = 20, *, a: float = 0.1, t_end: float = 3.0,
-              sound_speed_factor: float = 10.0, threads: int | None = None, **sim_options) -> dict:
+              sound_speed_factor: float = 10.0, threads: int | None = None,
+              return_sim: bool = False, **sim_options) -> dict:
     """Runs the dam break with `cells` particles across the column width.
 
     The tank is 5a long (x) and 2.5a high; in 3D the column spans a depth of a (y) with slip
     walls, and the front is measured on the mid-plane. Returns a dict with the front
     history (T, Z), the reference, the errors (rms and max of Z_sim − Z_ref at the
-    reference times with 0 < T ≤ t_end), particles, steps and wall seconds."""
+    reference times with 0 < T ≤ t_end), particles, steps and wall seconds (and the
+    Simulation itself under "sim" with return_sim=True)."""
     g = 9.81
     dx = a / cells
     length, height, depth = 5.0 * a, 2.5 * a, a
@@ -61,4 +63,5 @@ def dam_break(dim: int = 2, cells: int = 20, *, a: float = 0.1, t_end: float = 3
         "max_error": float(np.max(np.abs(diff))), "T": T_out.tolist(), "Z": Z_out.tolist(),
         "T_ref": T_ref[sel].tolist(), "Z_ref": Z_ref[sel].tolist(),
         "timings": sim.timings,
+        **({"sim": sim} if return_sim else {}),
     }
