@@ -2,8 +2,10 @@
 #include <cmath>
 #include <sstream>
 
+#include "mlsrk/connected_components.hpp"
 #include "mlsrk/implicit_step.hpp"
 #include "mlsrk/mixture.hpp"
+#include "mlsrk/momentum_projection.hpp"
 #include "mlsrk/parallel.hpp"
 #include "mlsrk/pass_timer.hpp"
 #include "mlsrk/solver.hpp"
@@ -17,6 +19,19 @@ void Solver<Dim>::stiff_coefficients(double dt) {
   wstiff_b_.resize(static_cast<size_t>(total));
   wnd_beta_.assign(static_cast<size_t>(total), 0.0);
   const double nd_scale = 1.0 / (nd_kappa_ * nd_C_);
+  // tr L(u*) of the explicit update's velocity, the walls' images included.
+  wvel_.resize(static_cast<size_t>(total));
+  for (Index k = 0; k < total; ++k)
+    wvel_[k] = k < n ? p_.u[k] : ghosts_.velocity(k - n, p_.u[ghosts_.source[k - n]]);
+  std::vector<double> divergence(static_cast<size_t>(n), 0.0);
+#pragma omp parallel for schedule(static) if (parallel_rows(n))
+  for (Index i = 0; i < n; ++i) {
+    if (materials_[p_.material[i]].kind != MaterialKind::Fluid) continue;
+    double d = 0.0;
+    for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s)
+      d += wvel_[neighbors_.indices[s]].dot(pairs_.G[s]);
+    divergence[i] = d;
+  }
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
     const MaterialParams& mat = materials_[p_.material[i]];
@@ -27,7 +42,12 @@ void Solver<Dim>::stiff_coefficients(double dt) {
       // carries pressure (a liquid without tension has no stiffness once it separates).
       const double Jr = (plastic_ || mixed_) ? p_.Jr[i] : 1.0;
       const double J = p_.V[i] / (p_.V0[i] * Jr);
-      const bool active = par.tension || fluid_pressure<Dim>(par, J) > 0.0;
+      // The active set of the complementarity p ≥ 0: a liquid at its rest volume (J is
+      // clamped at 1 for a liquid without tension) is stiff where it is being compressed,
+      // tr L(u*) < 0, and free where it expands. With "p > 0" alone a resting column's top
+      // row, whose J crosses 1 by 1e-4, flipped between stiff and free and grew a slosh
+      // from t = 2 s (Δt = 14 explicit limits).
+      const bool active = par.tension || fluid_pressure<Dim>(par, J) > 0.0 || divergence[i] < 0.0;
       const double stiffness = active ? par.bulk_modulus * std::pow(J, -par.gamma) : 0.0;
       // The share s of the pressure on the pair forces takes its share of the stiffness
       // (Gauss–Newton Hessian of the number-density energy: δP = s λ_t δS/S).
@@ -55,7 +75,9 @@ void Solver<Dim>::stiff_coefficients(double dt) {
   }
   // (W'/r)(x_i − x_j) for every entry of a row next to a pair-force particle.
   nd_pair_vec_.assign(static_cast<size_t>(neighbors_.offsets[n]), Vec<Dim>::Zero());
+  nd_spring_.assign(static_cast<size_t>(neighbors_.offsets[n]), 0.0);
   if (!params_.number_density) return;
+  const double scale = 1.0 / (nd_kappa_ * nd_C_);
   const double inv_a = 1.0 / correction_params_.a;
 #pragma omp parallel for schedule(static) if (parallel_rows(n))
   for (Index i = 0; i < n; ++i) {
@@ -65,6 +87,17 @@ void Solver<Dim>::stiff_coefficients(double dt) {
       const Vec<Dim> d = domain_.displacement(wx_[j], p_.x[i]);  // x_i − x_j
       const double dwr = wnd_beta_[i] > 0.0 ? nd_dwr_[s] : radial_kernel_derivative_over_r(d.norm(), inv_a);
       nd_pair_vec_[s] = dwr * d;
+      // The pair force's own stiffness at its current pressure, f = −c (W'/r) d with c =
+      // (P_i V_i² + P_j V_j²)/(κ C) held: radially c W''(r), transversally c W'/r (< 0).
+      // The radial part where W'' > 0 joins the operator (it keeps it positive definite);
+      // left explicit, it bounded the step at √(ρ/p) Δx. Stored as k with the increment
+      // −Δt k (v·(u_i − u_j)) v, v = (W'/r) d.
+      const bool fi = wfluid_[i] != 0, fj = wfluid_[j] != 0;
+      const double Vi2 = p_.V[i] * p_.V[i], Vj2 = wV_[j] * wV_[j];
+      const double c = (fi && fj ? wpair_[i] * Vi2 + wpair_[j] * Vj2 : (fi ? wpair_[i] : wpair_[j]) * (Vi2 + Vj2)) * scale;
+      const double q = d.norm() * inv_a, t = 1.0 - 0.5 * q;
+      const double w2 = 5.0 * inv_a * inv_a * t * t * (2.0 * q - 1.0);  // W''(r), Wendland C2
+      if (c > 0.0 && w2 > 0.0 && dwr != 0.0) nd_spring_[s] = dt * c * w2 / (dwr * dwr * d.squaredNorm());
     }
   }
 }
@@ -105,9 +138,41 @@ void Solver<Dim>::stiff_force(const std::vector<Vec<Dim>>& wvel, double dt, std:
       f.noalias() -= wtau_[j] * pairs_.G[pairs_.mirror[s]];
       const double g = wgnd_[i] + wgnd_[j];
       if (g != 0.0) f -= g * nd_pair_vec_[s];
+      if (nd_spring_[s] > 0.0) f -= (nd_spring_[s] * nd_pair_vec_[s].dot(wvel[i] - wvel[j])) * nd_pair_vec_[s];
     }
     out[i] = f;
   }
+}
+
+template <int Dim>
+void Solver<Dim>::conserve_implicit_momentum() {
+  // The exact δ changes Σ m u and Σ x × m u of a body by what its internal forces give,
+  // nothing (Σ_i (M δ − Δt F(δ))_i = Σ_i m_i δ_i, F(rigid δ) = 0); a solution to tolerance
+  // ε leaves the residual's net momentum, ε ‖b‖, which on a tumbling body at ε = 1e-4 was
+  // 0.2 % of Σ m|u| and 150 % of Σ x × m u over 300 steps. A rigid motion per connected
+  // component (in the null space of F, so the residual's norm stays) removes it:
+  // δ ← δ − R with R the rigid part of δ − b/m (momentum_projection.hpp). Components
+  // touching a wall image or a kinematic particle exchange momentum with them and are
+  // left alone.
+  const Index n = p_.size();
+  std::vector<Index> label;
+  const Index components = label_components(n, p_.kinematic, neighbors_, label);
+  std::vector<std::uint8_t> external(static_cast<size_t>(components), 0);
+  for (Index i = 0; i < n; ++i) {
+    if (label[i] < 0) continue;
+    for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+      const Index j = neighbors_.indices[s];
+      if (j >= n || p_.kinematic[j]) external[label[i]] = 1;
+    }
+  }
+  std::vector<Vec<Dim>> w(static_cast<size_t>(n)), rigid(static_cast<size_t>(n));
+  for (Index i = 0; i < n; ++i) {
+    if (label[i] >= 0 && external[label[i]]) label[i] = -1;
+    w[i] = label[i] < 0 ? Vec<Dim>::Zero() : Vec<Dim>(implicit_delta_[i] - implicit_rhs_[i] / p_.m[i]);
+    rigid[i] = w[i];
+  }
+  remove_net_momentum<Dim>(p_.x, p_.m, label, components, !domain_.any_periodic(), w);
+  for (Index i = 0; i < n; ++i) implicit_delta_[i] -= rigid[i] - w[i];
 }
 
 template <int Dim>
@@ -132,7 +197,7 @@ void Solver<Dim>::implicit_pass(double dt) {
         const double g2 = pairs_.G[pairs_.mirror[s]].squaredNorm();
         d += wV_[j] * g2 * (wstiff_a_[j] + (Dim + 1.0) * wstiff_b_[j]) / Dim;
       }
-      d += dt * wnd_beta_[j] * nd_pair_vec_[s].squaredNorm() / Dim;
+      d += (dt * wnd_beta_[j] + nd_spring_[s]) * nd_pair_vec_[s].squaredNorm() / Dim;
       self += nd_pair_vec_[s];
     }
     d += dt * wnd_beta_[i] * self.squaredNorm() / Dim;
@@ -140,10 +205,7 @@ void Solver<Dim>::implicit_pass(double dt) {
   }
   // b = Δt F(u*) with the walls' images moving as the walls make them (affine), then
   // (M − Δt ∂F/∂u) δ = b for δ = u^{n+1} − u*, the images following δ linearly.
-  wvel_.resize(static_cast<size_t>(total));
-  for (Index k = 0; k < total; ++k)
-    wvel_[k] = k < n ? p_.u[k] : ghosts_.velocity(k - n, p_.u[ghosts_.source[k - n]]);
-  stiff_force(wvel_, dt, implicit_rhs_);
+  stiff_force(wvel_, dt, implicit_rhs_);  // wvel_ holds u* (stiff_coefficients)
 #pragma omp parallel for schedule(static) if (parallel)
   for (Index i = 0; i < n; ++i) implicit_rhs_[i] = p_.kinematic[i] ? Vec<Dim>::Zero() : Vec<Dim>(dt * implicit_rhs_[i]);
   auto apply = [&](const std::vector<Vec<Dim>>& x, std::vector<Vec<Dim>>& y) {
@@ -171,6 +233,7 @@ void Solver<Dim>::implicit_pass(double dt) {
     throw DivergenceError(msg.str());
   }
   implicit_stats_.max_residual = std::max(implicit_stats_.max_residual, residual);
+  if (params_.conservative) conserve_implicit_momentum();
 #pragma omp parallel for schedule(static) if (parallel)
   for (Index i = 0; i < n; ++i) {
     if (p_.kinematic[i]) continue;
@@ -180,6 +243,27 @@ void Solver<Dim>::implicit_pass(double dt) {
   }
 }
 
+template <int Dim>
+std::vector<Vec<Dim>> Solver<Dim>::linearized_force(const std::vector<Vec<Dim>>& u, double dt) {
+  if (static_cast<Index>(u.size()) != p_.size()) throw std::invalid_argument("linearized_force: one velocity per particle");
+  prepare_neighborhoods();
+  stress_pass();
+  const std::vector<Vec<Dim>> saved = p_.u;
+  p_.u = u;  // the active set of stiff_coefficients is read from the velocities
+  stiff_coefficients(dt);
+  p_.u = saved;
+  const Index n = p_.size(), total = n + ghosts_.size();
+  for (Index k = n; k < total; ++k) wvel_[k] = ghosts_.velocity_change(k - n, u[ghosts_.source[k - n]]);
+  for (Index k = 0; k < n; ++k) wvel_[k] = u[k];
+  std::vector<Vec<Dim>> out;
+  stiff_force(wvel_, dt, out);
+  return out;
+}
+
+template std::vector<Vec<2>> Solver<2>::linearized_force(const std::vector<Vec<2>>&, double);
+template std::vector<Vec<3>> Solver<3>::linearized_force(const std::vector<Vec<3>>&, double);
+template void Solver<2>::conserve_implicit_momentum();
+template void Solver<3>::conserve_implicit_momentum();
 template void Solver<2>::implicit_pass(double);
 template void Solver<3>::implicit_pass(double);
 template void Solver<2>::stiff_coefficients(double);

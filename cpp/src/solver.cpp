@@ -338,7 +338,7 @@ void Solver<Dim>::volume_pass() {
       // J = J_F^{1−s} J_config^s with s = θ w (number_density.hpp): the share s of the
       // pressure acts through the pair forces, the rest through the Galerkin force, and F
       // keeps the rate form's J_F (J_state) so that the two stay distinct.
-      const double share = kNumberDensityShare * weight;
+      const double share = (params_.implicit ? kImplicitNumberDensityShare : kNumberDensityShare) * weight;
       J = J * std::pow(J_config / J, share);
       nd_share_[i] = share;
     }

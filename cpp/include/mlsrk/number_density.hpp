@@ -57,6 +57,14 @@ namespace mlsrk {
 
 // θ of the header comment.
 inline constexpr double kNumberDensityShare = 0.2;
+// θ with time_integration = "implicit" (implicit_step.hpp): the whole pressure on the pair
+// forces wherever the neighborhood is full. There the pressure is a function of the
+// positions, so backward Euler on its energy only dissipates: a resting 2D column
+// (H/Δx = 20, Δt = 0.01 s, 14 explicit limits) stayed at 4e-7 √(gH) over 8 s with θ = 1,
+// 6e-5 with θ = 0.2 (and grew from t = 2 s before the pair forces' radial stiffness joined
+// the operator); the 2D dam break's consensus front error at 20 cells, cfl 0.4: 0.017
+// with θ = 1, 0.037 with 0.2 (10 cells: 0.118 against 0.092).
+inline constexpr double kImplicitNumberDensityShare = 1.0;
 // r of the header comment (per step).
 inline constexpr double kRateFormRelaxation = 0.01;
 // J_config is kept within [b, 1/b] of the rate form's J: without the bound the water of

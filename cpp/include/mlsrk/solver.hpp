@@ -84,6 +84,11 @@ class Solver {
   // particle mass m_i), into force() and lumped_mass() (for conservation checks).
   void compute_forces();
 
+  // The implicit step's F(u) (implicit_step.hpp (1)) for the current positions: the
+  // change of the internal force over a step dt with velocities u (walls' images
+  // following u linearly). For tests: it is the linearization of compute_forces().
+  std::vector<Vec<Dim>> linearized_force(const std::vector<Vec<Dim>>& u, double dt);
+
   ParticleData<Dim>& particles() { return p_; }
   const ParticleData<Dim>& particles() const { return p_; }
   std::vector<Vec<Dim>>& force() { return force_; }
@@ -123,7 +128,8 @@ class Solver {
   void boundary_pass(double dt);
   // 3b. time_integration = "implicit": the stiff stress increment solved for (implicit_step.hpp)
   void implicit_pass(double dt);
-  void stiff_coefficients(double dt);  // the tangents of implicit_step.hpp per work row
+  void stiff_coefficients(double dt);
+  void conserve_implicit_momentum();  // the residual's net momentum removed per body  // the tangents of implicit_step.hpp per work row
   // F(u) of implicit_step.hpp (1) for the velocities of every work row.
   void stiff_force(const std::vector<Vec<Dim>>& wvel, double dt, std::vector<Vec<Dim>>& out);
   // 6. velocity gradient, interpolated velocity, F update; F_r from c, return mapping
@@ -192,6 +198,7 @@ class Solver {
   // implicit step (implicit_step.hpp): per work row the Galerkin tangent τ = V (a tr L I +
   // b (L + Lᵀ)) and the number-density β; per neighbor entry (W'/r)(x_i − x_j); work arrays
   std::vector<double> wstiff_a_, wstiff_b_, wnd_beta_, nd_sum_;
+  std::vector<double> nd_spring_;  // per entry: the pair forces' radial stiffness (implicit_step.cpp)
   std::vector<Vec<Dim>> nd_pair_vec_, wvel_, implicit_rhs_, implicit_delta_, stiff_out_;
   std::vector<Mat<Dim>> wtau_;
   std::vector<double> wgnd_, implicit_inv_diag_;

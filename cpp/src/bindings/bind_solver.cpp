@@ -188,6 +188,20 @@ void bind_solver_dim(py::module_& m, const char* name) {
              py::gil_scoped_release release;
              s.compute_forces();
            })
+      .def("linearized_force", [](S& s, py::array_t<double, py::array::c_style | py::array::forcecast> u,
+                                  double dt) {
+             if (u.ndim() != 2 || u.shape(1) != Dim || u.shape(0) != static_cast<py::ssize_t>(s.particles().size()))
+               throw std::invalid_argument("linearized_force: u must have shape (particles, dim)");
+             std::vector<Vec<Dim>> vel(static_cast<size_t>(u.shape(0)));
+             for (py::ssize_t i = 0; i < u.shape(0); ++i)
+               for (int k = 0; k < Dim; ++k) vel[i][k] = u.at(i, k);
+             std::vector<Vec<Dim>> f = s.linearized_force(vel, dt);
+             py::array_t<double> out({u.shape(0), static_cast<py::ssize_t>(Dim)});
+             for (py::ssize_t i = 0; i < u.shape(0); ++i)
+               for (int k = 0; k < Dim; ++k) out.mutable_at(i, k) = f[i][k];
+             return out;
+           }, py::arg("u"), py::arg("dt"),
+           "The implicit step's force increment F(u) over a step dt (implicit_step.hpp).")
       .def_property_readonly("size", [](const S& s) { return s.particles().size(); })
       .def_property_readonly("time", &S::time)
       .def("set_time", &S::set_time)
