@@ -2,9 +2,13 @@
 
 Dam break (2D, 3D): the front error against the consensus of the peer codes' finest runs
 (benchmarks/out/dam_break_{2,3}d_peers.json, the metric of benchmarks/compare.py), with
-the peers' steps and wall times from the same files. Writes benchmarks/out/implicit_steps.json.
+the peers' steps and wall times from the same files. plate: the oscillating plate
+(E = 2e6 Pa, 5 cells through the thickness) at 10 and 30 times the elastic CFL step,
+period and energy against the explicit run. syrup: a 2D syrup column collapse (ρ = 1500,
+μ = 2 Pa·s, Δx = 5 mm). sand: the 2:1 sand column collapse (φ = 30°). Writes
+benchmarks/out/implicit_steps.json.
 
-    python benchmarks/implicit_steps.py                 # 2D cells 10, 20, 40; 3D 8
+    python benchmarks/implicit_steps.py                 # every case
     python benchmarks/implicit_steps.py --quick         # 2D cells 10, 20
     python benchmarks/implicit_steps.py --cases dam_break_2d --cells 20 --cfl 0.2 0.4
 """
@@ -42,10 +46,78 @@ def consensus_error(r: dict, finest: dict) -> float:
     return float(np.sqrt(np.mean((np.asarray(r["Z"])[sel] - Zc[sel]) ** 2)))
 
 
+def plate_case(rev, threads):
+    import importlib
+    op = importlib.import_module("mlsrk.validation.oscillating_plate")  # the package exports the function under the same name
+    n = 5
+    limit = 0.4 * (op.H_PLATE / n) / op.bulk_sound_speed()  # the explicit CFL step at rest
+    out = []
+    for scheme, factor in (("explicit", None), ("implicit", 10.0), ("implicit", 30.0)):
+        kw = {} if factor is None else {"time_integration": "implicit", "dt_max": factor * limit}
+        r = op.oscillating_plate(n, threads=threads, **kw)
+        r.update(case="plate", scheme=scheme, dt_over_cfl=factor or 1.0, commit=rev, status="ok")
+        r.pop("t", None), r.pop("tip_y", None)
+        out.append(r)
+        print(f"{'plate':>13} {scheme:>9} dt/CFL {factor or 1:>4g} steps {r['steps']:>6} wall "
+              f"{r['wall_seconds']:>7.2f} period {r['period']:.5f} s (thin plate {r['period_thin_plate']:.5f}) "
+              f"E_end/E0 {r['energy_ratio']:.3f}", flush=True)
+    ref = out[0]["period"]
+    for r in out[1:]:
+        r["period_vs_explicit"] = r["period"] / ref - 1.0
+        print(f"{'':>13} implicit at {r['dt_over_cfl']:g}x: period {100 * r['period_vs_explicit']:+.2f} % "
+              f"of explicit, {out[0]['steps'] / r['steps']:.1f}x fewer steps, "
+              f"{out[0]['wall_seconds'] / r['wall_seconds']:.2f}x faster")
+    return out
+
+
+def syrup_case(rev, threads):
+    import time
+    import numpy as np
+    from mlsrk import Box, Fluid, Simulation
+    a, g, dx = 0.1, 9.81, 0.005
+    c = 10.0 * np.sqrt(2.0 * g * 2.0 * a)
+    syrup = Fluid(density=1500.0, bulk_modulus=1500.0 * c * c, viscosity=2.0)
+    out = []
+    for scheme in ("explicit", "implicit"):
+        sim = Simulation(dim=2, spacing=dx, domain=((0, 0), (5 * a, 2.5 * a)), walls="separate",
+                         threads=threads, time_integration=scheme)
+        sim.add(Box((0, 0), (a, 2 * a)), syrup)
+        sim.set_hydrostatic()
+        t0 = time.perf_counter()
+        sim.advance(0.3)
+        x = sim.positions
+        r = {"case": "syrup", "scheme": scheme, "steps": sim.steps, "wall_seconds": time.perf_counter() - t0,
+             "front": float(x[:, 0].max() + 0.5 * dx), "height": float(x[:, 1].max() + 0.5 * dx),
+             "max_speed": float(np.linalg.norm(sim.velocities, axis=1).max()),
+             "particles": sim.num_particles, "commit": rev, "status": "ok",
+             "cg_per_step": sim.implicit_stats["total_iterations"] / max(sim.implicit_stats["solves"], 1)}
+        out.append(r)
+        print(f"{'syrup':>13} {scheme:>9} steps {r['steps']:>6} wall {r['wall_seconds']:>7.2f} front "
+              f"{r['front']:.4f} m height {r['height']:.4f} m (t = 0.3 s)", flush=True)
+    return out
+
+
+def sand_case(rev, threads):
+    from mlsrk.validation.column_collapse import column_collapse
+    out = []
+    for scheme in ("explicit", "implicit"):
+        r = column_collapse(2.0, 0.01, threads=threads, time_integration=scheme)
+        r.pop("simulation")
+        r.update(scheme=scheme, commit=rev, status="ok")
+        out.append(r)
+        print(f"{'sand':>13} {scheme:>9} steps {r['steps']:>6} wall {r['wall_seconds']:>7.2f} runout "
+              f"{r['runout']:.3f} (Lube {r['runout_lube']:.3f}) height {r['height']:.3f} "
+              f"(Lube {r['height_lube']:.3f}) area {r['area']:.3f} rest {r['rest']:.3g}", flush=True)
+    return out
+
+
+OTHER_CASES = {"plate": plate_case, "syrup": syrup_case, "sand": sand_case}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--cases", nargs="+", default=["dam_break_2d", "dam_break_3d"])
+    ap.add_argument("--cases", nargs="+", default=["dam_break_2d", "dam_break_3d", "plate", "syrup", "sand"])
     ap.add_argument("--cells", type=int, nargs="+")
     ap.add_argument("--cfl", type=float, nargs="+", default=[0.4])
     ap.add_argument("--threads", type=int, default=1)
@@ -56,6 +128,9 @@ def main(argv=None):
     print(f"{'case':>13} {'scheme':>9} {'cfl':>4} {'cells':>5} {'steps':>6} {'wall s':>8} "
           f"{'err cons':>8} {'CG/step':>7}")
     for case in args.cases:
+        if case in OTHER_CASES:
+            records += OTHER_CASES[case](rev, args.threads)
+            continue
         dim = 2 if case.endswith("2d") else 3
         finest, peers = peer_fronts(dim)
         cells = args.cells or ([10, 20] if args.quick else ([10, 20, 40] if dim == 2 else [8]))
