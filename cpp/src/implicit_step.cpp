@@ -221,14 +221,20 @@ void Solver<Dim>::implicit_pass(double dt) {
   const Index its = conjugate_gradient<Dim>(apply, implicit_inv_diag_, implicit_rhs_, implicit_delta_,
                                             params_.implicit_tolerance, params_.implicit_max_iterations,
                                             parallel, residual);
-  implicit_stats_.iterations = its;
+  Index total_its = its;
+  if (!(residual <= params_.implicit_tolerance)) {
+    // CG stalled: BiCGSTAB from where it stopped (implicit_step.hpp).
+    total_its += bicgstab<Dim>(apply, implicit_inv_diag_, implicit_rhs_, implicit_delta_,
+                               params_.implicit_tolerance, params_.implicit_max_iterations, parallel, residual);
+  }
+  implicit_stats_.iterations = total_its;
   implicit_stats_.residual = residual;
-  implicit_stats_.total_iterations += its;
+  implicit_stats_.total_iterations += total_its;
   implicit_stats_.solves += 1;
   if (!(residual <= params_.implicit_tolerance)) {
     std::ostringstream msg;
     msg << "the implicit solve did not converge at step " << steps_ << " (t = " << time_ << " s, dt = " << dt
-        << " s): relative residual " << residual << " after " << its << " iterations, above implicit_tolerance = "
+        << " s): relative residual " << residual << " after " << total_its << " iterations, above implicit_tolerance = "
         << params_.implicit_tolerance << ". Lower cfl or dt_max, or raise implicit_max_iterations";
     throw DivergenceError(msg.str());
   }

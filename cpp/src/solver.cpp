@@ -170,9 +170,10 @@ double Solver<Dim>::phase_field_dt() {
 
 template <int Dim>
 double Solver<Dim>::stable_dt() const {
-  double c_max = 0.0, nu_max = 0.0;
+  double c_max = 0.0, nu_max = 0.0, c_plastic = 0.0;
   for (const auto& m : materials_) {
     c_max = std::max(c_max, m.sound_speed());
+    if (m.plastic()) c_plastic = std::max(c_plastic, m.sound_speed());
     nu_max = std::max(nu_max, std::max(m.viscosity, m.bulk_viscosity) / m.density);
   }
   double u_max = 0.0;
@@ -185,6 +186,11 @@ double Solver<Dim>::stable_dt() const {
     // Pressure, viscosity and elastic stress are implicit (implicit_step.hpp): only the
     // motion bounds the step.
     if (u_max > 0.0) dt = std::min(dt, params_.cfl * h / u_max);
+    // Plasticity is not implicit: the return mapping follows a step solved with the
+    // elastic tangent, and at larger steps that step is an elastic body's (a 2:1 sand
+    // column at Δt = 0.01 s ran out 0.32 L0 against 1.93 explicit; a plastic tangent of
+    // zero shear made it fluid). Plastic materials keep their elastic wave limit.
+    if (c_plastic > 0.0) dt = std::min(dt, params_.cfl * h / (c_plastic + u_max));
   } else {
     if (c_max + u_max > 0.0) dt = std::min(dt, params_.cfl * h / (c_max + u_max));
     // Explicit diffusion: Δt ≤ Δx² / (2 d ν), with a safety factor.

@@ -108,4 +108,59 @@ Index conjugate_gradient(Apply apply, const std::vector<double>& inv_diag, const
   return k;
 }
 
+// Jacobi-preconditioned BiCGSTAB (van der Vorst 1992) for the same system, for when the
+// operator is not symmetric enough for CG: wall images that reverse the velocity (sticky
+// walls, σ mirrored unchanged) and a yielded granular layer made CG stall at a relative
+// residual of 1e-3. Same conventions as conjugate_gradient; x holds the initial guess.
+template <int Dim, class Apply>
+Index bicgstab(Apply apply, const std::vector<double>& inv_diag, const std::vector<Vec<Dim>>& b,
+               std::vector<Vec<Dim>>& x, double tol, Index max_iterations, bool parallel, double& residual) {
+  const Index n = static_cast<Index>(b.size());
+  using V = std::vector<Vec<Dim>>;
+  V r(b.size()), r0(b.size()), p(b.size(), Vec<Dim>::Zero()), v(b.size(), Vec<Dim>::Zero()),
+      y(b.size()), s(b.size()), z(b.size()), t(b.size());
+  auto dot = [&](const V& a, const V& c) {
+    return blocked_sum(n, [&](Index i) { return inv_diag[i] > 0.0 ? a[i].dot(c[i]) : 0.0; }, parallel);
+  };
+  const double bb = dot(b, b);
+  residual = 0.0;
+  if (!(bb > 0.0)) return 0;
+  apply(x, t);
+  for (Index i = 0; i < n; ++i) r[i] = r0[i] = inv_diag[i] > 0.0 ? Vec<Dim>(b[i] - t[i]) : Vec<Dim>::Zero();
+  double rho = 1.0, alpha = 1.0, omega = 1.0, rr = dot(r, r);
+  const double goal = tol * tol * bb;
+  Index k = 0;
+  while (rr > goal && k < max_iterations) {
+    const double rho_new = dot(r0, r);
+    if (!(std::abs(rho_new) > 0.0)) break;
+    const double beta = (rho_new / rho) * (alpha / omega);
+    rho = rho_new;
+    for (Index i = 0; i < n; ++i) {
+      p[i] = r[i] + beta * (p[i] - omega * v[i]);
+      y[i] = inv_diag[i] * p[i];
+    }
+    apply(y, v);
+    const double r0v = dot(r0, v);
+    if (!(std::abs(r0v) > 0.0)) break;
+    alpha = rho / r0v;
+    for (Index i = 0; i < n; ++i) {
+      s[i] = inv_diag[i] > 0.0 ? Vec<Dim>(r[i] - alpha * v[i]) : Vec<Dim>::Zero();
+      z[i] = inv_diag[i] * s[i];
+    }
+    apply(z, t);
+    const double tt = dot(t, t);
+    omega = tt > 0.0 ? dot(t, s) / tt : 0.0;
+    for (Index i = 0; i < n; ++i) {
+      if (!(inv_diag[i] > 0.0)) continue;
+      x[i] += alpha * y[i] + omega * z[i];
+      r[i] = s[i] - omega * t[i];
+    }
+    rr = dot(r, r);
+    ++k;
+    if (!(omega != 0.0)) break;
+  }
+  residual = std::sqrt(rr / bb);
+  return k;
+}
+
 }  // namespace mlsrk
