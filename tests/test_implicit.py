@@ -135,12 +135,12 @@ def test_step_bound_by_motion_not_by_sound_or_viscosity():
 def test_non_convergence_stops_the_run_naming_the_step():
     water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * 20.0 ** 2)
     sim = mlsrk.Simulation(dim=2, spacing=0.01, domain=((0, 0), (0.4, 0.3)), threads=1,
-                           time_integration="implicit", implicit_max_iterations=2,
+                           time_integration="implicit", implicit_max_iterations=2,  # 2 CG + 2 BiCGSTAB
                            implicit_tolerance=1e-10)
     sim.add(mlsrk.Box((0, 0), (0.1, 0.2)), water)
     sim.set_hydrostatic()
     with pytest.raises(mlsrk.DivergenceError, match=r"implicit solve did not converge at step 0 .*"
-                                                    r"after 2 iterations, above implicit_tolerance"):
+                                                    r"after 4 iterations, above implicit_tolerance"):
         sim.step()
 
 
