@@ -16,7 +16,8 @@ from mlsrk.runner import run_scene
 MOMENT = {"default": 0.6, "dam_break_2d": 0.4, "dam_break_3d": 0.4, "elastic_block_drop": 0.3,
           "elastic_into_fluid": 0.3, "galton_board": 0.6, "mixture_dam_break": 0.4,
           "sand_column_collapse": 0.5, "snowball": 0.8, "clay_impact": 0.2,
-          "starch_dissolution": 0.8, "sand_ball_into_pool_3d": 0.3}
+          "starch_dissolution": 0.8, "sand_ball_into_pool_3d": 0.3,
+          "wet_paper_tear": 0.3, "biscuit_dunk": 0.6}
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()

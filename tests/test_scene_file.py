@@ -23,7 +23,8 @@ def test_builtin_scene_builds(name):
 def test_expected_builtins_present():
     assert {"default", "dam_break_2d", "dam_break_3d", "elastic_block_drop", "galton_board",
             "elastic_into_fluid", "sand_column_collapse", "snowball", "clay_impact",
-            "starch_dissolution", "sand_ball_into_pool_3d"} <= set(scenes.names())
+            "starch_dissolution", "sand_ball_into_pool_3d", "wet_paper_tear",
+            "biscuit_dunk"} <= set(scenes.names())
 
 
 @pytest.mark.parametrize("name", scenes.names())
