@@ -17,7 +17,8 @@ MOMENT = {"default": 0.6, "dam_break_2d": 0.4, "dam_break_3d": 0.4, "elastic_blo
           "elastic_into_fluid": 0.3, "galton_board": 0.6, "mixture_dam_break": 0.4,
           "sand_column_collapse": 0.5, "snowball": 0.8, "clay_impact": 0.2,
           "starch_dissolution": 0.8, "sand_ball_into_pool_3d": 0.3,
-          "wet_paper_tear": 0.3, "biscuit_dunk": 0.6}
+          "wet_paper_tear": 0.3, "biscuit_dunk": 0.6, "sand_column_collapse_3d": 0.2,
+          "elastic_into_fluid_3d": 0.15, "snowball_3d": 0.45, "showcase_3d": 0.35}
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
