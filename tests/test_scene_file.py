@@ -24,7 +24,24 @@ def test_expected_builtins_present():
     assert {"default", "dam_break_2d", "dam_break_3d", "elastic_block_drop", "galton_board",
             "elastic_into_fluid", "sand_column_collapse", "snowball", "clay_impact",
             "starch_dissolution", "sand_ball_into_pool_3d", "wet_paper_tear",
-            "biscuit_dunk"} <= set(scenes.names())
+            "biscuit_dunk", "sand_column_collapse_3d", "elastic_into_fluid_3d", "snowball_3d",
+            "showcase_3d"} <= set(scenes.names())
+
+
+def test_showcase_has_1e5_particles():
+    """Issue 17 asks for a 3D multi-material showcase of at least 1e5 particles: count them
+    at resolution 1 (building only; running it takes tens of minutes, docs/gallery.md)."""
+    scene = scenes.load("showcase_3d")
+    sim = scene.build(threads=1)
+    kinds = {type(m).__name__ for m in scene.materials.values()}
+    print(sim.num_particles, sorted(kinds))
+    assert sim.dim == 3 and sim.num_particles >= 100_000
+    assert {"Fluid", "Sand", "NeoHookean", "VonMises"} <= kinds
+
+
+# The resolution the quick run below uses: half, but a quarter for the 1e5-particle
+# showcase (12 600 particles at half took 8 s; 1 600 at a quarter take about 1 s).
+QUICK_RESOLUTION = {"showcase_3d": 0.25}
 
 
 @pytest.mark.parametrize("name", scenes.names())
@@ -34,7 +51,7 @@ def test_builtin_scene_runs_and_renders(name, tmp_path):
     from mlsrk.render import render_png
     from mlsrk.runner import run_scene
     scene = scenes.load(name)
-    files = run_scene(scene, resolution=0.5, until=0.002, fps=1000, out_dir=tmp_path,
+    files = run_scene(scene, resolution=QUICK_RESOLUTION.get(name, 0.5), until=0.002, fps=1000, out_dir=tmp_path,
                       threads=1, progress=False, checkpoint_every=0, log=lambda *a: None)
     res = mlsrk.read_results(files.results)
     last = res[-1]
