@@ -28,6 +28,16 @@ def test_expected_builtins_present():
             "showcase_3d"} <= set(scenes.names())
 
 
+def test_every_builtin_scene_has_a_picture_in_the_readme():
+    """Issue 17: each built-in scene has a picture (scripts/scene_images.py) in the README."""
+    import pathlib
+    root = pathlib.Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    missing = [n for n in scenes.names() if f"![](docs/images/{n}.png)" not in readme
+               or not (root / "docs" / "images" / f"{n}.png").is_file()]
+    assert not missing, missing
+
+
 def test_showcase_has_1e5_particles():
     """Issue 17 asks for a 3D multi-material showcase of at least 1e5 particles: count them
     at resolution 1 (building only; running it takes tens of minutes, docs/gallery.md)."""
