@@ -256,7 +256,8 @@ void Solver<Dim>::neighbor_pass() {
   const Index n = p_.size();
   const double support = kKernelSupport * correction_params_.a;
   // Cell order keeps neighbors close in memory.
-  if (params_.reorder_interval > 0 && steps_ % params_.reorder_interval == 0) {
+  // (Not in a piece of a distributed run, whose driver keeps the owned rows first.)
+  if (params_.reorder_interval > 0 && steps_ % params_.reorder_interval == 0 && !partition_.active()) {
     grid_.build(p_.x.data(), n, 0.5 * support, domain_);
     p_.permute(grid_.order());
   }
@@ -646,10 +647,13 @@ void Solver<Dim>::coulomb_friction() {
   // Serial sums in storage order: the same result for any thread count.
   std::vector<double> Jn(static_cast<size_t>(obstacles * mats), 0.0);
   std::vector<double> Mc(static_cast<size_t>(obstacles * mats), 0.0);
-  std::vector<std::uint8_t> touching(static_cast<size_t>(obstacles * mats), 0);
-  for (Index i = 0; i < n; ++i)
-    if (contact_id_[i] >= 0) touching[contact_id_[i] * mats + p_.material[i]] = 1;
-  for (Index i = 0; i < n; ++i) {
+  std::vector<double> touching(static_cast<size_t>(obstacles * mats), 0.0);
+  // A distributed run sums over its owned rows, then over the pieces (partition.hpp).
+  const Index own = partition_.rows(n);
+  for (Index i = 0; i < own; ++i)
+    if (contact_id_[i] >= 0) touching[contact_id_[i] * mats + p_.material[i]] = 1.0;
+  partition_.global_max(touching);
+  for (Index i = 0; i < own; ++i) {
     if (p_.kinematic[i]) continue;
     const int m = p_.material[i];
     // A wall face is a plane: every particle of the material counts (the body's internal
@@ -657,7 +661,7 @@ void Solver<Dim>::coulomb_friction() {
     // range count.
     for (int f = 0; f < faces; ++f) {
       const int o = static_cast<int>(colliders_.size()) + f;
-      if (!touching[o * mats + m]) continue;
+      if (!(touching[o * mats + m] > 0.0)) continue;
       const int axis = f / 2;
       const double sign = f % 2 == 0 ? 1.0 : -1.0;
       Jn[o * mats + m] += sign * impulse_[i][axis];
@@ -666,6 +670,13 @@ void Solver<Dim>::coulomb_friction() {
     if (o < 0) continue;
     Mc[o * mats + m] += p_.m[i];
     if (o < static_cast<int>(colliders_.size())) Jn[o * mats + m] += impulse_[i].dot(contact_normal_[i]);
+  }
+  if (partition_.active()) {
+    std::vector<double> buf;
+    pack_values(Jn, buf);
+    pack_values(Mc, buf);
+    partition_.global_sum(buf);
+    unpack_values(buf, unpack_values(buf, 0, Jn), Mc);
   }
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
@@ -742,9 +753,15 @@ void Solver<Dim>::shifting_velocities(double dt) {
   if (!(params_.shifting > 0.0)) return;  // advection_pass reads shift_ only when on
   const Index n = p_.size();
   shift_.assign(static_cast<size_t>(n), Vec<Dim>::Zero());
+  const Index own_rows = partition_.rows(n);
   double u_max = 0.0;
 #pragma omp parallel for reduction(max : u_max) schedule(static) if (parallel_items(n))
-  for (Index i = 0; i < n; ++i) u_max = std::max(u_max, p_.u[i].norm());
+  for (Index i = 0; i < own_rows; ++i) u_max = std::max(u_max, p_.u[i].norm());
+  if (partition_.active()) {
+    std::vector<double> buf{u_max};
+    partition_.global_max(buf);
+    u_max = buf[0];
+  }
   const double a = correction_params_.a, inv_a = 1.0 / a;
   // u_s = −D ∇C / Δt with ∇C_i = Σ_j V_j ∇_{x_i} W(x_i − x_j), W = Φ(·/a)/a^d, and the
   // per-step diffusion D = β a U Δt: a∇C is dimensionless (~ the relative nonuniformity),
@@ -844,7 +861,10 @@ void Solver<Dim>::advection_pass(double dt) {
   // periods (α_b = 0.995) and gained 78 % without blending; with u + δ it keeps 99.7 %.
   const bool own = params_.conservative;
   // The projections act per connected component of this step's neighbor graph.
-  const Index components = own ? label_components(n, p_.kinematic, neighbors_, component_) : 0;
+  Index components = own ? label_components(n, p_.kinematic, neighbors_, component_) : 0;
+  // A body split over the pieces of a distributed run is one component (partition.hpp).
+  if (own && partition_.active() && partition_.components)
+    components = partition_.components(component_, components);
   if (own && constrained) {
     // A particle held by a sticky obstacle exchanges momentum with it (it moves with the
     // obstacle whatever its neighbors do): it takes no share of the rigid correction, else
@@ -865,7 +885,7 @@ void Solver<Dim>::advection_pass(double dt) {
                          (params_.number_density && materials_[p_.material[i]].kind == MaterialKind::Fluid);
       drift_[i] = still ? Vec<Dim>::Zero() : Vec<Dim>(uh_[i] - p_.u[i]);
     }
-    remove_drift_torque<Dim>(p_.u, p_.m, component_, components, drift_);
+    remove_drift_torque<Dim>(p_.u, p_.m, component_, components, drift_, partition_);
   }
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
@@ -919,7 +939,8 @@ void Solver<Dim>::advection_pass(double dt) {
     // u ← u + (1 − α_b)(u^h − u); conservative: less the rigid motion carrying the
     // increments' net momentum and angular momentum (about the new positions).
     if (params_.conservative)
-      remove_net_momentum<Dim>(p_.x, p_.m, component_, components, !domain_.any_periodic(), blend_);
+      remove_net_momentum<Dim>(p_.x, p_.m, component_, components, !domain_.any_periodic(), blend_,
+                               partition_);
 #pragma omp parallel for schedule(static) if (parallel_items(n))
     for (Index i = 0; i < n; ++i)
       if (!p_.kinematic[i]) p_.u[i] += own ? Vec<Dim>(blend_[i] + wall_blend_[i]) : blend_[i];
@@ -964,7 +985,8 @@ template <int Dim>
 template <class Bad>
 void Solver<Dim>::stop_if_any(Bad bad, const char* what, const char* state, double dt,
                               const char* advice) const {
-  const Index n = p_.size();
+  // A piece of a distributed run checks its own rows (the halo's outer rows are stale).
+  const Index n = partition_.rows(p_.size());
   Index bad_count = 0;
 #pragma omp parallel for reduction(+ : bad_count) schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i)

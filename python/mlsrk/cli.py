@@ -87,10 +87,16 @@ def _cmd_run(args) -> int:
             return ""
         return f"; the last checkpoint is {ck} (`--resume` continues)" if os.path.isfile(ck) else ""
 
+    from .distributed import world
+    try:
+        comm = world()  # MPI.COMM_WORLD under `mpiexec -n P` (P > 1), else None
+    except RuntimeError as e:
+        return _error(str(e))
+    root = comm is None or comm.Get_rank() == 0
     try:
         files = run_scene(scene, resolution=args.resolution, until=args.until, fps=args.fps,
                           out_dir=args.out, threads=args.threads, progress=not args.quiet,
-                          checkpoint_every=args.checkpoint_every, resume=args.resume)
+                          checkpoint_every=args.checkpoint_every, resume=args.resume, comm=comm)
     except DivergenceError as e:
         return _error(f"{e}{last_checkpoint()}", 1)
     except KeyboardInterrupt:
@@ -101,7 +107,11 @@ def _cmd_run(args) -> int:
         import errno
         full = e.errno in (errno.ENOSPC, errno.EFBIG, errno.EIO, errno.EDQUOT)
         return _error(f"{e}{last_checkpoint() if full else ''}", 1 if full else 2)
+    if not root:
+        return 0  # rank 0 reports and renders the preview
     print(files.summary)
+    if comm is not None:
+        print(f"mlsrk: {comm.Get_size()} MPI processes (mlsrk.distributed)")
     print(f"mlsrk: results    {os.path.abspath(files.results)}  (VTKHDF: ParaView and "
           f"pyvista.read open it; `mlsrk info` describes it)")
     print(f"mlsrk: checkpoint {os.path.abspath(files.checkpoint)}  (`--resume` continues)")

@@ -74,7 +74,7 @@ def output_paths(out_dir: str, name: str) -> tuple:
 def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
               fps: float | None = None, out_dir: str = "mlsrk_out", threads: int | None = None,
               progress: bool = True, checkpoint_every: int | None = None,
-              resume: str | bool = False, log=print) -> RunFiles:
+              resume: str | bool = False, log=print, comm=None) -> RunFiles:
     """Runs `scene` (a scene_file.Scene) to `until` (default: its end_time), writing
     OUT/NAME.vtkhdf and OUT/NAME.checkpoint.h5 (every `checkpoint_every` frames and at the
     end). resume=True (or a checkpoint path) continues from the checkpoint: resolution and
@@ -83,7 +83,12 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
 
     Every argument, the scene, the checkpoint and the time, frame and disk budgets are
     checked before any file is touched (the output folder is created only then); another
-    run writing the same results holds its lock and makes this one refuse."""
+    run writing the same results holds its lock and makes this one refuse.
+
+    comm: an mpi4py communicator to split the run over (mlsrk.distributed): every process
+    runs this function; rank 0 alone writes the results, the checkpoints and the log.
+    A checkpoint holds the whole state, so a distributed run resumes on any number of
+    processes (one included) and the other way round."""
     from . import _validate
 
     resolution = _validate.positive("resolution", resolution)
@@ -131,7 +136,10 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
     fps = float(scene.output.get("fps", 30.0) if fps is None else fps)
     until = float(scene.end_time if until is None else until)
 
-    sim = scene.build(resolution=resolution, threads=threads)
+    sim = scene.build(resolution=resolution, threads=threads, comm=comm)
+    root = sim.is_root
+    if not root:
+        log = lambda *a, **k: None  # noqa: E731 (one log, rank 0's)
     frame = sim.frame_bytes(fields)  # checks the field names
     run_id = uuid.uuid4().hex
     if meta0 is not None:
@@ -161,7 +169,7 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
     attributes = {"scene": scene.describe(), "fps": fps, "resolution": resolution,
                   "run_id": run_id}
     if meta0 is not None:
-        output = FrameWriter.reopen(results, keep_frames=meta0["frames_written"])
+        output = FrameWriter.reopen(results, keep_frames=meta0["frames_written"]) if root else results
         log(f"mlsrk: resuming '{scene.name}' from {ckpt} at t = {sim.time:.6g} s, step "
             f"{sim.steps}, frame {meta0['frames_written']}")
     else:
@@ -175,6 +183,8 @@ def run_scene(scene, *, resolution: float = 1.0, until: float | None = None,
         """Every `every` frames and after the last: the state and where the run is."""
         nonlocal k_done
         k_done = event.index if event.index is not None else k_done
+        if not root:
+            return
         if event.last or (every and event.frames_written % every == 0):
             save_checkpoint(sim, ckpt, {
                 "scene": scene.name, "scene_file": scene.file, "resolution": resolution,

@@ -286,8 +286,9 @@ class Scene:
     colliders: list               # dicts: shapes, options
     output: dict = field(default_factory=dict)
 
-    def build(self, resolution: float = 1.0, threads: int | None = None):
-        """The Simulation of this scene at `resolution` (spacing / resolution)."""
+    def build(self, resolution: float = 1.0, threads: int | None = None, comm=None):
+        """The Simulation of this scene at `resolution` (spacing / resolution); comm: an
+        mpi4py communicator to run it over (Simulation's comm)."""
         from .simulation import Simulation
 
         from . import _validate
@@ -301,7 +302,8 @@ class Scene:
         else:
             kw.update(walls=None)
         try:
-            sim = Simulation(dim=self.dim, spacing=self.spacing / resolution, threads=threads, **kw)
+            sim = Simulation(dim=self.dim, spacing=self.spacing / resolution, threads=threads,
+                             comm=comm, **kw)
         except ValueError as e:
             raise SceneError(self.file, "", str(e)) from None
         for b in self.bodies:

@@ -82,6 +82,11 @@ class Simulation:
     threads: OpenMP threads (default: all cores).
     phase_field: an mlsrk.PhaseField to evolve the concentrations by Cahn–Hilliard (None:
     concentrations stay as prescribed); see also set_phase_field.
+    comm: an mpi4py communicator (e.g. MPI.COMM_WORLD) to split the run over its
+    processes (mlsrk.distributed, docs/distributed.md): every process builds the same
+    scene, each steps the particles of its slab plus a halo, and between advance() calls
+    every process holds the full state; rank 0 alone writes results and checkpoints.
+    None or a one-process communicator: an ordinary run.
 
     The solver parameters (keyword arguments, from the core's table, mlsrk.parameters):
     """
@@ -89,7 +94,7 @@ class Simulation:
     def __init__(self, dim: int = 2, spacing: float = SOLVER_PARAMETERS["spacing"]["default"],
                  domain=None, *, periodic=None, gravity=None, walls: str | None = "separate",
                  wall_friction: float = 0.0, threads: int | None = None,
-                 phase_field: PhaseField | None = None, **solver):
+                 phase_field: PhaseField | None = None, comm=None, **solver):
         if isinstance(dim, (bool, np.bool_)) or dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim!r}")
         dim = int(dim)
@@ -139,6 +144,11 @@ class Simulation:
 
         cls = _core.Solver2d if dim == 2 else _core.Solver3d
         self._solver = cls(p, lo, hi, per, g)
+        self.comm = comm if comm is not None and comm.Get_size() > 1 else None
+        if self.comm is not None:
+            from .distributed import DistributedSolver
+            self._solver = DistributedSolver(self._solver, self.comm, lambda: cls(p, lo, hi, per, g),
+                                             p, lo, hi, per)
         if walls is None:
             self._solver.set_walls(False, _core.Contact.Separate, 0.0)
         else:
@@ -698,7 +708,7 @@ class Simulation:
                 writer.close()  # run() closes the writer it is given, whatever happens
             raise
         t0 = self.time
-        if output is not None and writer is None:
+        if output is not None and writer is None and self.is_root:
             check_disk_space(output, self.frame_bytes(fields) * (len(times) + 1))
             writer = FrameWriter(output, self.dim, attributes={**self.describe(),
                                                                **(attributes or {})})
@@ -713,7 +723,7 @@ class Simulation:
                     writer.abort()
                     writer = None
                     raise
-            if progress:
+            if progress and self.is_root:
                 from tqdm import tqdm
                 bar = tqdm(total=len(times), unit="frame", leave=True,
                            desc=progress if isinstance(progress, str) else "mlsrk",
@@ -746,6 +756,11 @@ class Simulation:
             writer.close()
         return RunSummary(self.steps - steps0, len(times), _time.perf_counter() - wall0,
                           self.time - t0, self.timings, path)
+
+    @property
+    def is_root(self) -> bool:
+        """True on the process that writes files: rank 0 of `comm`, or the only one."""
+        return self.comm is None or self.comm.Get_rank() == 0
 
     def field_names(self) -> list:
         """Names of the per-particle fields a results file of this simulation can hold

@@ -13,9 +13,14 @@
 // Sums run serially in storage order: the result does not depend on the thread count.
 // On periodic axes angular momentum is not defined; with any periodic axis only the
 // linear part is removed. Particles with label −1 (kinematic) are left alone.
+//
+// In a domain-decomposed run (partition.hpp) the labels are global, the sums run over the
+// owned rows and are summed over the pieces before they are used, and every row (halo
+// too) is corrected.
 #include <cstdint>
 #include <vector>
 
+#include "mlsrk/partition.hpp"
 #include "mlsrk/types.hpp"
 
 namespace mlsrk {
@@ -23,16 +28,25 @@ namespace mlsrk {
 template <int Dim>
 void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<double>& m,
                          const std::vector<Index>& label, Index components, bool angular,
-                         std::vector<Vec<Dim>>& du) {
+                         std::vector<Vec<Dim>>& du, const Partition& part = Partition{}) {
   const size_t n = x.size(), k = static_cast<size_t>(components);
+  const size_t own = static_cast<size_t>(part.rows(static_cast<Index>(n)));
   std::vector<double> mass(k, 0.0);
   std::vector<Vec<Dim>> mx(k, Vec<Dim>::Zero()), p(k, Vec<Dim>::Zero());
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t i = 0; i < own; ++i) {
     const Index c = label[i];
     if (c < 0) continue;
     mass[c] += m[i];
     mx[c] += m[i] * x[i];
     p[c] += m[i] * du[i];
+  }
+  if (part.active()) {
+    std::vector<double> buf;
+    pack_values(mass, buf);
+    pack_values(mx, buf);
+    pack_values(p, buf);
+    part.global_sum(buf);
+    unpack_values(buf, unpack_values(buf, unpack_values(buf, 0, mass), mx), p);
   }
   for (size_t c = 0; c < k; ++c) {
     p[c] /= mass[c];   // velocity c_C
@@ -45,12 +59,19 @@ void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<doubl
   }
   if constexpr (Dim == 2) {
     std::vector<double> torque(k, 0.0), inertia(k, 0.0);
-    for (size_t i = 0; i < n; ++i) {
+    for (size_t i = 0; i < own; ++i) {
       const Index c = label[i];
       if (c < 0) continue;
       const Vec<2> r = x[i] - mx[c];
       torque[c] += m[i] * (r[0] * du[i][1] - r[1] * du[i][0]);
       inertia[c] += m[i] * r.squaredNorm();
+    }
+    if (part.active()) {
+      std::vector<double> buf;
+      pack_values(torque, buf);
+      pack_values(inertia, buf);
+      part.global_sum(buf);
+      unpack_values(buf, unpack_values(buf, 0, torque), inertia);
     }
     for (size_t c = 0; c < k; ++c) torque[c] = inertia[c] > 0.0 ? torque[c] / inertia[c] : 0.0;
     for (size_t i = 0; i < n; ++i) {
@@ -62,12 +83,19 @@ void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<doubl
   } else {
     std::vector<Vec<3>> torque(k, Vec<3>::Zero());
     std::vector<Mat<3>> inertia(k, Mat<3>::Zero());
-    for (size_t i = 0; i < n; ++i) {
+    for (size_t i = 0; i < own; ++i) {
       const Index c = label[i];
       if (c < 0) continue;
       const Vec<3> r = x[i] - mx[c];
       torque[c] += m[i] * r.cross(du[i]);
       inertia[c] += m[i] * (r.squaredNorm() * Mat<3>::Identity() - r * r.transpose());
+    }
+    if (part.active()) {
+      std::vector<double> buf;
+      pack_values(torque, buf);
+      pack_values(inertia, buf);
+      part.global_sum(buf);
+      unpack_values(buf, unpack_values(buf, 0, torque), inertia);
     }
     // A component on a line (or a single particle) has a singular inertia: solve in the
     // least-squares sense.
@@ -89,15 +117,23 @@ void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<doubl
 template <int Dim>
 void remove_drift_torque(const std::vector<Vec<Dim>>& u, const std::vector<double>& m,
                          const std::vector<Index>& label, Index components,
-                         std::vector<Vec<Dim>>& drift) {
+                         std::vector<Vec<Dim>>& drift, const Partition& part = Partition{}) {
   const size_t n = u.size(), k = static_cast<size_t>(components);
+  const size_t own = static_cast<size_t>(part.rows(static_cast<Index>(n)));
   if constexpr (Dim == 2) {
     std::vector<double> torque(k, 0.0), K(k, 0.0);
-    for (size_t i = 0; i < n; ++i) {
+    for (size_t i = 0; i < own; ++i) {
       const Index c = label[i];
       if (c < 0) continue;
       torque[c] += m[i] * (drift[i][0] * u[i][1] - drift[i][1] * u[i][0]);
       K[c] += m[i] * u[i].squaredNorm();
+    }
+    if (part.active()) {
+      std::vector<double> buf;
+      pack_values(torque, buf);
+      pack_values(K, buf);
+      part.global_sum(buf);
+      unpack_values(buf, unpack_values(buf, 0, torque), K);
     }
     // (λ R u) × u = −λ |u|², R u = (−u_y, u_x)
     for (size_t c = 0; c < k; ++c) torque[c] = K[c] > 0.0 ? -torque[c] / K[c] : 0.0;
@@ -108,11 +144,18 @@ void remove_drift_torque(const std::vector<Vec<Dim>>& u, const std::vector<doubl
   } else {
     std::vector<Vec<3>> torque(k, Vec<3>::Zero());
     std::vector<Mat<3>> K(k, Mat<3>::Zero());
-    for (size_t i = 0; i < n; ++i) {
+    for (size_t i = 0; i < own; ++i) {
       const Index c = label[i];
       if (c < 0) continue;
       torque[c] += m[i] * drift[i].cross(u[i]);
       K[c] += m[i] * (u[i].squaredNorm() * Mat<3>::Identity() - u[i] * u[i].transpose());
+    }
+    if (part.active()) {
+      std::vector<double> buf;
+      pack_values(torque, buf);
+      pack_values(K, buf);
+      part.global_sum(buf);
+      unpack_values(buf, unpack_values(buf, 0, torque), K);
     }
     // Σ m (δ − b × u) × u = T − Σ m (b × u) × u = T + K b = 0
     for (size_t c = 0; c < k; ++c) torque[c] = K[c].completeOrthogonalDecomposition().solve(Vec<3>(-torque[c]));

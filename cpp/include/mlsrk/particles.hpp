@@ -51,6 +51,10 @@ struct ParticleData {
     material.push_back(mat);
   }
 
+  // n particles: rows past the old size are value-initialized (a distributed run's driver
+  // then writes every field, python/mlsrk/distributed.py).
+  void resize(Index n);
+
   // Applies new[k] = old[order[k]] to every field, writing back into the same buffers so
   // that NumPy views stay valid.
   void permute(const std::vector<Index>& order);
@@ -87,6 +91,11 @@ void for_each_field(P& p, F&& f) {
   f(ParticleFieldInfo{"mixing_J", "", S::Scalar, "1", "det F_r = ρ⁰_rest/ρ_rest(c), mixing volume ratio (1 unmixed)"}, p.Jr);
   f(ParticleFieldInfo{"concentrations", "concentration", S::Phases, "1", "phase fractions c (Σ c = 1; e_0 when unmixed)", true, mixture}, p.c);
   f(ParticleFieldInfo{"density_reference", "", S::Scalar, "1", "number-density reference ref of a fluid particle (0: set at the next step; number_density.hpp)"}, p.nd_ref);
+}
+
+template <int Dim>
+void ParticleData<Dim>::resize(Index n) {
+  for_each_field(*this, [&](const ParticleFieldInfo&, auto& v) { v.resize(static_cast<size_t>(n)); });
 }
 
 template <int Dim>

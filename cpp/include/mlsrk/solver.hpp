@@ -16,6 +16,7 @@
 #include "mlsrk/neighbor_grid.hpp"
 #include "mlsrk/number_density.hpp"
 #include "mlsrk/pair_table.hpp"
+#include "mlsrk/partition.hpp"
 #include "mlsrk/particles.hpp"
 #include "mlsrk/phase_field.hpp"
 #include "mlsrk/solver_params.hpp"
@@ -102,6 +103,16 @@ class Solver {
   // Restoring a checkpoint: the step count decides when storage is reordered.
   void set_steps(Index s) { steps_ = s; }
   double last_dt() const { return last_dt_; }
+  // One piece of a domain-decomposed run (partition.hpp): rows [0, owned) are its own, the
+  // global sums go through the callbacks, and storage is never reordered (the driver keeps
+  // the owned rows first). A default Partition is the single-process solver.
+  void set_partition(Partition p) { partition_ = std::move(p); }
+  const Partition& partition() const { return partition_; }
+  // Sets the particle count to n (new rows zero-initialized): the driver of a distributed
+  // run then writes every state field through the views.
+  void resize_particles(Index n) { p_.resize(n); }
+  // The runaway check of step(dt ≤ 0), for a step size chosen elsewhere (a global Δt).
+  void check_time_step(double dt) const { check_dt(dt); }
   const std::array<double, kPassCount>& timings() const { return timings_; }
   void reset_timings() { timings_.fill(0.0); }
 
@@ -182,6 +193,7 @@ class Solver {
   std::vector<Index> component_;  // connected component of each particle (conservative scheme)
   PhaseFieldParams phase_params_;
   PhaseField<Dim> phase_;
+  Partition partition_;
 
   double time_ = 0.0, last_dt_ = 0.0;
   Index steps_ = 0;

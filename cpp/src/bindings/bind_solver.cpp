@@ -3,6 +3,7 @@
 // until particles are added (storage may move then).
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
+#include <pybind11/numpy.h>
 
 #include <optional>
 #include <type_traits>
@@ -175,6 +176,40 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def_property_readonly("phase_field_clipped", [](S& s) { return s.phase_field().clipped_amount(); })
       .def_property_readonly("phase_field_clipped_count", [](S& s) { return s.phase_field().clipped_count(); })
       .def("set_walls", &S::set_walls, py::arg("enabled"), py::arg("contact"), py::arg("friction"))
+      .def("set_partition", [](S& s, Index owned, py::object sum, py::object max, py::object components) {
+             // Python callables behind the core's Partition (partition.hpp): they get NumPy
+             // views of the core's buffers and change them in place, under the GIL (the
+             // step runs without it).
+             Partition p;
+             p.owned = owned;
+             if (owned >= 0) {
+               p.sum = [sum](std::vector<double>& v) {
+                 py::gil_scoped_acquire gil;
+                 sum(py::array_t<double>({static_cast<py::ssize_t>(v.size())}, {sizeof(double)}, v.data(), py::none()));
+               };
+               p.max = [max](std::vector<double>& v) {
+                 py::gil_scoped_acquire gil;
+                 max(py::array_t<double>({static_cast<py::ssize_t>(v.size())}, {sizeof(double)}, v.data(), py::none()));
+               };
+               p.components = [components](std::vector<Index>& label, Index count) {
+                 py::gil_scoped_acquire gil;
+                 py::object r = components(
+                     py::array_t<Index>({static_cast<py::ssize_t>(label.size())}, {sizeof(Index)}, label.data(), py::none()),
+                     count);
+                 return r.cast<Index>();
+               };
+             }
+             s.set_partition(std::move(p));
+           }, py::arg("owned"), py::arg("sum"), py::arg("max"), py::arg("components"),
+           "Makes this solver one piece of a distributed run (partition.hpp): rows [0, owned) "
+           "are its own; sum(a) / max(a) reduce a float64 array in place over the pieces, "
+           "components(labels, count) makes the component labels global in place and returns "
+           "their count. owned < 0: the single-process solver again.")
+      .def_property_readonly("partition_owned", [](const S& s) { return s.partition().owned; })
+      .def("resize_particles", &S::resize_particles, py::arg("n"),
+           "Sets the particle count (new rows zeroed); the views must be fetched again.")
+      .def("check_time_step", &S::check_time_step, py::arg("dt"),
+           "The runaway check of an adaptive step for a step size chosen elsewhere.")
       .def("stable_dt", &S::stable_dt)
       .def("step", [](S& s, double dt) {
              py::gil_scoped_release release;

@@ -1,0 +1,360 @@
+"""One simulation over MPI processes: the driver of `Simulation(..., comm=MPI.COMM_WORLD)`
+and `mpiexec -n P mlsrk run SCENE` (docs/distributed.md, issue 18).
+
+The C++ core stays MPI-free. Each process runs its own core solver on the particles of
+its slab (mlsrk._slabs) plus a **thick halo**: the particles within `halo_passes` kernel
+supports of the slab, copied with their whole state before every step. A step's passes
+depend on their neighbours one support further each (volume → correction → force →
+velocity gradient → velocity filter: docs/distributed.md counts them from
+Solver::step), so with that depth the owned particles' step is the single-process one;
+the halo rows go stale from the outside in and are dropped after the step. The few
+global operations of a step (the momentum projections per connected component, the
+Coulomb friction per contact patch, the shifting's U_max) are callbacks of the core's
+Partition (cpp/include/mlsrk/partition.hpp), implemented here with allreduces
+(mlsrk._components joins the components). The time step is the minimum over the
+processes of the core's stable_dt, which is the single-process one exactly.
+
+Between frames every process keeps a full copy of the state (the Simulation's own core
+solver, gathered after each advance), so frames, checkpoints and every diagnostic of
+Simulation work unchanged, and rank 0 writes the one results file and the checkpoints.
+That gather costs one allgather of the whole state per frame: right at 10⁶ particles,
+the first thing to replace beyond one machine (docs/distributed.md).
+
+What does not run distributed: the phase field (its spectrum estimate and sub-steps are
+global power iterations and neighbour passes per sub-step; refused with a message)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+from ._components import global_components
+from ._rows import RowLayout, exchange_rows
+from ._slabs import Slabs
+
+__all__ = ["DistributedSolver", "halo_depth", "world"]
+
+#: steps between two rebalancings of the slabs (particle counts follow the flow)
+REBALANCE_INTERVAL = 20
+
+
+def world():
+    """MPI.COMM_WORLD when this process was started by mpiexec with more than one process
+    and mpi4py imports, else None (a single-process run)."""
+    import os
+    keys = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS", "HYDRA_CONTROL_FD",
+            "PMI_RANK", "PMIX_RANK", "OMPI_COMM_WORLD_RANK")
+    if not any(k in os.environ for k in keys):
+        return None
+    try:
+        from mpi4py import MPI
+    except ImportError as e:
+        raise RuntimeError("started under mpiexec but mpi4py is missing: pip install "
+                           "'mlsrk[mpi]' (mpi4py and an MPI from PyPI)") from e
+    comm = MPI.COMM_WORLD
+    return comm if comm.Get_size() > 1 else None
+
+
+def halo_passes(params) -> int:
+    """Dependent neighbour passes of one step (docs/distributed.md): the volume (number
+    density, 1 support), the correction and pair table (reads the neighbours' volumes: 2),
+    the force (reads the neighbours' pair-table rows: 3), the velocity gradient and u^h
+    (reads the updated velocities: 4), and the velocity filter (reads the neighbours' L:
+    5) when it is on. Shifting (∇C from the volumes, L) and the advection stay within."""
+    return 5 if params.filter > 0.0 else 4
+
+
+def halo_depth(params) -> float:
+    """Thickness of the halo (m): halo_passes kernel supports 2a, a = kernel_scale Δx."""
+    return halo_passes(params) * 2.0 * params.kernel_scale * params.spacing
+
+
+class DistributedSolver:
+    """Stands in for a Simulation's core solver when it runs over `comm`: the scene is
+    built into the full core solver on every process (forwarded to, as for one process),
+    and advance()/step() run the distributed steps, gathering the state back after."""
+
+    def __init__(self, solver, comm, make_solver, params, lo, hi, periodic):
+        self._global = solver
+        self._comm = comm
+        self._make_solver = make_solver
+        self._params = params
+        self._lo, self._hi, self._periodic = list(lo), list(hi), list(periodic)
+        self._materials: list = []
+        self._colliders = 0
+        self._walls = None
+        self._phase_enabled = False
+        self._local = None
+        self._layout = None
+        self._own = None
+        self._pressure = None
+        self._last_dt = float(solver.last_dt)
+        self._timings: dict = {}
+        self._slabs = None
+        self._halo_rows = 0
+        self._stepped = False
+        self.stats = {"steps": 0, "halo_rows": 0, "owned_rows": 0, "halo_bytes": 0,
+                      "migrated_rows": 0, "exchange_seconds": 0.0, "step_seconds": 0.0}
+
+    # ---- scene building: recorded for the per-process solver, forwarded -------------
+    def __getattr__(self, name):
+        return getattr(self._global, name)
+
+    @property
+    def comm(self):
+        return self._comm
+
+    def add_material(self, m):
+        self._materials.append(m)
+        return self._global.add_material(m)
+
+    def add_collider(self, c):
+        self._colliders += 1
+        return self._global.add_collider(c)
+
+    def set_walls(self, enabled, contact, friction):
+        self._walls = (enabled, contact, friction)
+        return self._global.set_walls(enabled, contact, friction)
+
+    def set_phase_field(self, p):
+        self._phase_enabled = bool(p.enabled)
+        return self._global.set_phase_field(p)
+
+    def set_time(self, t):
+        self._pressure = None  # a restored state: the gathered pressure is stale
+        return self._global.set_time(t)
+
+    @property
+    def pressure(self):
+        return self._global.pressure if self._pressure is None else self._pressure
+
+    @property
+    def last_dt(self):
+        return self._last_dt
+
+    @property
+    def timings(self):
+        t = dict(self._global.timings)
+        for k, v in self._timings.items():
+            t[k] = t.get(k, 0.0) + v
+        return t
+
+    def reset_timings(self):
+        self._timings = {}
+        self._global.reset_timings()
+        if self._local is not None:
+            self._local.reset_timings()
+
+    # ---- the distributed run ---------------------------------------------------------
+    def _make_local(self):
+        s = self._make_solver()
+        for m in self._materials:
+            s.add_material(m)
+        for k in range(self._colliders):
+            s.add_collider(self._global.collider(k))
+        if self._walls is not None:
+            s.set_walls(*self._walls)
+        return s
+
+    def _axis(self, x) -> int:
+        """The slab axis: the particles' longest extent, non-periodic axes first."""
+        from mpi4py import MPI
+        ext = np.concatenate([np.max(x, axis=0, initial=-np.inf), -np.min(x, axis=0, initial=np.inf)])
+        self._comm.Allreduce(MPI.IN_PLACE, ext, op=MPI.MAX)
+        d = x.shape[1]
+        ext = ext[:d] + ext[d:]
+        order = sorted(range(len(ext)), key=lambda k: (self._periodic[k], -ext[k]))
+        return order[0]
+
+    def _balance(self, x):
+        axis = self._slabs.axis if self._slabs is not None else self._axis(x)
+        self._slabs = Slabs.balanced(self._comm, x[:, axis], axis, self._lo[axis], self._hi[axis],
+                                     self._periodic[axis])
+
+    def _scatter(self):
+        """This process's particles of the full state (every process holds it)."""
+        if self._phase_enabled:
+            raise NotImplementedError("the phase field does not run over MPI processes (its "
+                                      "spectrum estimate and sub-steps are global); run it on "
+                                      "one process")
+        if self._local is None:
+            self._local = self._make_local()
+            self._layout = RowLayout(self._global)
+        full = self._layout.read(self._global)
+        self._slabs = None
+        self._balance(full["positions"])
+        mine = self._slabs.owner(full["positions"]) == self._comm.Get_rank()
+        self._own = self._sorted(RowLayout.take(full, mine))
+        self._stepped = False  # the local solver's pressure rows are not the owned rows
+        loc, g = self._local, self._global
+        loc.set_time(g.time)
+        loc.set_steps(g.steps)
+        for k in range(self._colliders):
+            loc.set_collider(k, g.collider(k))
+
+    def _sorted(self, state):
+        """Owned rows in cell order (memory locality; the core does not reorder a piece)."""
+        x = state["positions"]
+        if len(x) == 0:
+            return state
+        cell = 2.0 * self._params.kernel_scale * self._params.spacing
+        key = np.floor((x - x.min(axis=0)) / cell).astype(np.int64)
+        order = np.lexsort(tuple(key[:, k] for k in range(key.shape[1])))
+        return RowLayout.take(state, order)
+
+    def _migrate(self):
+        """Particles that left their slab move to its owner; the slabs are recut by particle
+        count every REBALANCE_INTERVAL steps."""
+        lay, comm, rank = self._layout, self._comm, self._comm.Get_rank()
+        steps = int(self._local.steps)
+        if steps % REBALANCE_INTERVAL == 0:
+            self._balance(self._own["positions"])
+        dest = self._slabs.owner(self._own["positions"])
+        blocks = [lay.pack(self._own, dest == r) if r != rank else np.empty((0, lay.width))
+                  for r in range(comm.Get_size())]
+        arrived = exchange_rows(comm, blocks)
+        self.stats["migrated_rows"] += len(arrived)
+        kept = RowLayout.take(self._own, dest == rank)
+        own = RowLayout.concat([kept, lay.unpack(arrived)]) if len(arrived) else kept
+        reorder = self._params.reorder_interval
+        if len(arrived) or (reorder > 0 and steps % reorder == 0):
+            own = self._sorted(own)
+        self._own = own
+
+    def _build_halo(self):
+        """Copies to every process the particles within the halo depth of its slab, and
+        loads owned + halo rows into the local solver with its partition callbacks."""
+        from mpi4py import MPI
+        lay, comm, rank = self._layout, self._comm, self._comm.Get_rank()
+        depth = halo_depth(self._params)
+        x = self._own["positions"]
+        masks = [self._slabs.halo_mask(x, r, depth) if r != rank else np.zeros(len(x), bool)
+                 for r in range(comm.Get_size())]
+        exported = np.flatnonzero(np.logical_or.reduce(masks)) if masks else np.empty(0, np.int64)
+        halo = exchange_rows(comm, [lay.pack(self._own, m) for m in masks])
+        self.stats["halo_bytes"] += halo.nbytes
+        n_own, n_halo = len(x), len(halo)
+        local_state = RowLayout.concat([self._own, lay.unpack(halo)]) if n_halo else self._own
+        lay.write(self._local, local_state)
+        ids = local_state["ids"].astype(np.int64)
+        shared = np.concatenate([exported, np.arange(n_own, n_own + n_halo)]).astype(np.int64)
+
+        def reduce_sum(a):
+            comm.Allreduce(MPI.IN_PLACE, a, op=MPI.SUM)
+
+        def reduce_max(a):
+            comm.Allreduce(MPI.IN_PLACE, a, op=MPI.MAX)
+
+        def components(labels, count):
+            return global_components(comm, labels, count, ids, shared)
+
+        self._local.set_partition(n_own, reduce_sum, reduce_max, components)
+        self._halo_rows = n_halo
+        self.stats["halo_rows"] += n_halo
+        self.stats["owned_rows"] += n_own
+
+    def _collective(self, fn):
+        """Runs fn() on every process; a DivergenceError on any stops all of them with the
+        messages of every process that raised (naming global particle ids)."""
+        err = None
+        try:
+            out = fn()
+        except _core.DivergenceError as e:
+            err, out = str(e), None
+        errors = [e for e in self._comm.allgather(err) if e]
+        if errors:
+            raise _core.DivergenceError(errors[0] if len(set(errors)) == 1 else
+                                        " | ".join(f"process {r}: {e}" for r, e in
+                                                   enumerate(self._comm.allgather(err)) if e))
+        return out
+
+    def _stable_dt(self) -> float:
+        """The single-process stable_dt: the halo rows are exact at the step's start, so the
+        minimum over processes of min(owned + halo) is the global minimum."""
+        from mpi4py import MPI
+        return self._comm.allreduce(float(self._local.stable_dt()), op=MPI.MIN)
+
+    def _check_dt(self, dt):
+        """The core's runaway check for the global Δt, its message from the process holding
+        the fastest particle."""
+        u = self._own["velocities"]
+        fastest = float(np.max(np.linalg.norm(u, axis=1), initial=0.0))
+        err = None
+        try:
+            self._local.check_time_step(dt)
+        except _core.DivergenceError as e:
+            err = str(e)
+        got = self._comm.allgather((fastest, err))
+        if any(e for _, e in got):
+            raise _core.DivergenceError(max((f, e) for f, e in got if e)[1])
+
+    def _one_step(self, dt: float | None, until: float | None = None) -> float:
+        import time as _t
+        t0 = _t.perf_counter()
+        self._migrate()
+        self._build_halo()
+        t1 = _t.perf_counter()
+        if dt is None:
+            dt = self._stable_dt()
+            self._check_dt(dt)
+            now = float(self._local.time)
+            if until is not None and now + dt * (1.0 + 1e-9) >= until:
+                dt = until - now
+        taken = self._collective(lambda: self._local.step(dt))
+        self._own = self._layout.read(self._local, slice(0, len(self._own["ids"])))
+        t2 = _t.perf_counter()
+        self.stats["exchange_seconds"] += t1 - t0
+        self.stats["step_seconds"] += t2 - t1
+        self.stats["steps"] += 1
+        self._stepped = True
+        self._last_dt = float(taken)
+        return float(taken)
+
+    def _gather(self):
+        """The full state on every process, in id order (frames, checkpoints, diagnostics
+        read it as on one process), and the pressure of the last step."""
+        from mpi4py import MPI
+        lay, comm = self._layout, self._comm
+        n_own = len(self._own["ids"])
+        if self._stepped:
+            p = np.array(self._local.pressure[:n_own])
+        else:
+            p = np.full(n_own, np.nan)
+        rows = np.concatenate([lay.pack(self._own), p[:, None]], axis=1)
+        width = rows.shape[1]
+        counts = np.array(comm.allgather(rows.size), dtype=np.int64)
+        out = np.empty((int(counts.sum()) // width, width))
+        displ = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        comm.Allgatherv(np.ascontiguousarray(rows), [out, (counts, displ), MPI.DOUBLE])
+        full = lay.unpack(out[:, :-1])
+        order = np.argsort(full["ids"], kind="stable")
+        full = RowLayout.take(full, order)
+        g, loc = self._global, self._local
+        lay.write(g, full)
+        g.set_time(loc.time)
+        g.set_steps(loc.steps)
+        for k in range(self._colliders):
+            g.set_collider(k, loc.collider(k))
+        if self._stepped:
+            self._pressure = out[order, -1]
+        for k, v in dict(loc.timings).items():
+            self._timings[k] = self._timings.get(k, 0.0) + v
+        loc.reset_timings()
+
+    def step(self, dt: float = 0.0) -> float:
+        self._scatter()
+        taken = self._one_step(dt if dt > 0.0 else None)
+        self._gather()
+        return taken
+
+    def advance(self, until: float) -> int:
+        """Adaptive steps until `until`, as Solver::advance (the last step lands on it)."""
+        self._scatter()
+        taken = 0
+        while self._local.time < until * (1.0 - 1e-12) - 1e-15:
+            self._one_step(None, until)
+            taken += 1
+        if self._local.time < until:
+            self._local.set_time(until)
+        self._gather()
+        return taken
