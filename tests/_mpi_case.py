@@ -2,7 +2,9 @@
 was started with (`mpiexec -n P python _mpi_case.py ... mpi`). Rank 0 writes the state in id
 order to an .npz file.
 
-usage: _mpi_case.py SCENE RESOLUTION UNTIL OUT.npz [mpi] [key=value solver overrides...]"""
+usage: _mpi_case.py SCENE RESOLUTION UNTIL OUT.npz [mpi] [key=value solver overrides...]
+UNTIL = "diverge": steps at 50 times the stable Δt until a DivergenceError, whose message
+(and, on one process, the ids of the non-finite particles) is saved instead."""
 import sys
 
 import numpy as np
@@ -12,7 +14,7 @@ from mlsrk import scenes
 
 
 def main(argv):
-    name, resolution, until, out = argv[1], float(argv[2]), float(argv[3]), argv[4]
+    name, resolution, until, out = argv[1], float(argv[2]), argv[3], argv[4]
     rest = argv[5:]
     comm = None
     if rest and rest[0] == "mpi":
@@ -24,6 +26,17 @@ def main(argv):
         key, value = item.split("=")
         scene.solver[key] = float(value)
     sim = scene.build(resolution=resolution, threads=1, comm=comm)
+    if until == "diverge":
+        dt = 50 * sim.stable_dt()
+        try:
+            for _ in range(500):
+                sim.step(dt=dt)
+        except mlsrk.DivergenceError as e:
+            bad = ~(np.isfinite(sim.positions).all(axis=1) & np.isfinite(sim.velocities).all(axis=1))
+            if sim.is_root:
+                np.savez(out, message=str(e), bad_ids=sim.ids[bad], size=sim.num_particles)
+        return
+    until = float(until)
     half = 0.5 * until
     sim.advance(half)  # two advance() calls: scatter and gather in between
     sim.advance(until)

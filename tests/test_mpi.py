@@ -1,0 +1,151 @@
+"""One simulation over MPI processes (mlsrk.distributed, docs/distributed.md, issue 18):
+a run on 2 and 3 processes equals the single-process run to round-off (≤ 1e-12 of the
+domain in positions; not bit for bit, because the global sums of a step, per connected
+component and per contact patch, add the processes' partial sums in another order), the
+command line runs and resumes under mpiexec, and divergence errors name global ids.
+
+Every run is a subprocess (`mpiexec -n P python tests/_mpi_case.py ...`, one thread per
+process). Skipped with a message only where mpi4py or mpiexec is missing or cannot start
+two processes."""
+
+import functools
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+CASE = os.path.join(HERE, "_mpi_case.py")
+ENV = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONWARNINGS": "ignore"}
+TOL = 1e-12
+
+
+def _mpiexec():
+    return shutil.which("mpiexec", path=os.path.dirname(sys.executable) + os.pathsep +
+                        os.environ.get("PATH", ""))
+
+
+@functools.lru_cache(maxsize=None)
+def _mpi_problem():
+    """None when `mpiexec -n 2` starts two mpi4py processes here, else why not."""
+    try:
+        import mpi4py  # noqa: F401
+    except ImportError:
+        return "mpi4py is not installed (pip install 'mlsrk[mpi]')"
+    exe = _mpiexec()
+    if exe is None:
+        return "no mpiexec (pip install 'mlsrk[mpi]' brings MPICH's)"
+    code = "from mpi4py import MPI; c = MPI.COMM_WORLD; print(c.allreduce(1))"
+    try:
+        r = subprocess.run([exe, "-n", "2", sys.executable, "-c", code], env=ENV,
+                           capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired) as e:
+        return f"mpiexec -n 2 does not start: {e}"
+    if r.returncode != 0 or r.stdout.split() != ["2", "2"]:
+        return f"mpiexec -n 2 does not start two processes: {r.stdout!r} {r.stderr[-500:]!r}"
+    return None
+
+
+@pytest.fixture
+def mpi():
+    why = _mpi_problem()
+    if why:
+        pytest.skip(why)
+    return _mpiexec()
+
+
+def _run(args, procs=None, mpiexec=None, cwd=None, check=True):
+    cmd = [sys.executable, *args]
+    if procs:
+        cmd = [mpiexec, "-n", str(procs), *cmd]
+    r = subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=300, cwd=cwd)
+    if check and r.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} failed ({r.returncode}):\n{r.stdout[-3000:]}\n"
+                             f"{r.stderr[-3000:]}")
+    return r
+
+
+# (scene, resolution, until): about 200 steps each
+CASES = [
+    ("dam_break_2d", 1.0, 0.028),
+    ("dam_break_3d", 0.75, 0.075),
+    ("sand_column_collapse", 1.0, 0.075),
+]
+
+
+@functools.lru_cache(maxsize=None)
+def _reference(tmp, scene, resolution, until):
+    out = os.path.join(tmp, f"ref_{scene}.npz")
+    _run([CASE, scene, str(resolution), str(until), out])
+    return dict(np.load(out))
+
+
+@pytest.mark.parametrize("procs", [2, 3])
+@pytest.mark.parametrize("scene,resolution,until", CASES)
+def test_processes_give_the_single_process_answer(mpi, tmp_path_factory, scene, resolution,
+                                                  until, procs):
+    tmp = str(tmp_path_factory.getbasetemp())
+    ref = _reference(tmp, scene, resolution, until)
+    out = os.path.join(tmp, f"{scene}_{procs}.npz")
+    _run([CASE, scene, str(resolution), str(until), out, "mpi"], procs, mpi)
+    got = dict(np.load(out))
+    extent = np.ptp(ref["positions"], axis=0).max()
+    dx = np.abs(got["positions"] - ref["positions"]).max() / extent
+    du = np.abs(got["velocities"] - ref["velocities"]).max() / np.abs(ref["velocities"]).max()
+    print(f"{scene} on {procs} processes: {int(ref['steps'])} steps, {len(ref['ids'])} "
+          f"particles, max |dx| / extent = {dx:.2e}, max |du| / max |u| = {du:.2e}, "
+          f"bit-identical: {np.array_equal(got['positions'], ref['positions'])}; {got['stats']}")
+    assert int(got["steps"]) == int(ref["steps"]) >= 150
+    assert np.array_equal(got["ids"], ref["ids"])
+    assert dx <= TOL
+    assert du <= 1e-10
+    assert np.allclose(got["pressure"], ref["pressure"], rtol=1e-9,
+                       atol=1e-9 * np.abs(ref["pressure"]).max())
+
+
+def _last_frame(path):
+    import mlsrk
+    res = mlsrk.read_results(path)
+    frame = res[res.num_frames - 1]
+    order = np.argsort(frame["id"], kind="stable")
+    return res.num_frames, frame.time, np.asarray(frame.positions)[order]
+
+
+def test_cli_runs_and_resumes_over_processes(mpi, tmp_path):
+    """`mpiexec -n 2 mlsrk run` writes one results file equal to the single-process one,
+    and a distributed run stopped at a checkpoint and resumed (on 2 processes) ends where
+    the uninterrupted run does."""
+    base = ["-m", "mlsrk", "run", "dam_break_2d", "--resolution", "0.5", "--fps", "40",
+            "--movie", "none", "--quiet"]
+    one, two, cut = (str(tmp_path / d) for d in ("one", "two", "cut"))
+    _run([*base, "--until", "0.1", "--out", one])
+    r = _run([*base, "--until", "0.1", "--out", two], 2, mpi)
+    assert "2 MPI processes" in r.stdout
+    _run([*base, "--until", "0.05", "--out", cut], 2, mpi)
+    _run([*base, "--until", "0.1", "--out", cut, "--resume"], 2, mpi)
+    n1, t1, x1 = _last_frame(os.path.join(one, "dam_break_2d.vtkhdf"))
+    for d in (two, cut):
+        n, t, x = _last_frame(os.path.join(d, "dam_break_2d.vtkhdf"))
+        err = np.abs(x - x1).max()
+        print(f"{d}: {n} frames, t = {t}, max |dx| = {err:.2e} m")
+        assert (n, t) == (n1, t1)
+        assert err <= TOL
+
+
+def test_divergence_names_global_ids(mpi, tmp_path):
+    """A run driven at 50 times the stable Δt diverges at the same step on 2 processes as
+    on one, and the error names global particle ids."""
+    one, two = str(tmp_path / "one.npz"), str(tmp_path / "two.npz")
+    _run([CASE, "elastic_block_drop", "1.0", "diverge", one])
+    _run([CASE, "elastic_block_drop", "1.0", "diverge", two, "mpi"], 2, mpi)
+    a, b = np.load(one), np.load(two)
+    print(str(b["message"]))
+    step = re.search(r"diverged at step (\d+)", str(a["message"])).group(1)
+    assert f"diverged at step {step} " in str(b["message"])
+    ids = [int(i) for i in re.findall(r"(\d+) \(material", str(b["message"]))]
+    assert ids and all(0 <= i < int(b["size"]) for i in ids)
+    assert set(ids) <= set(range(int(b["size"])))
