@@ -46,6 +46,27 @@ class RowLayout:
                     self.dtypes[name], copy=False).reshape((n,) + self.shapes[name])
                 for name in self.names}
 
+    def pack_from(self, solver, rows: np.ndarray) -> np.ndarray:
+        """Rows `rows` (storage indices) of a solver's fields, packed."""
+        out = np.empty((len(rows), self.width))
+        for name in self.names:
+            sl = self.slices[name]
+            out[:, sl] = getattr(solver, name)[rows].reshape(len(rows), sl.stop - sl.start)
+        return out
+
+    def take_from(self, solver, rows: np.ndarray) -> dict:
+        """Rows `rows` of a solver's fields as a state dict (copies)."""
+        return {name: getattr(solver, name)[rows] for name in self.names}
+
+    def append(self, solver, packed: np.ndarray) -> None:
+        """Appends the packed rows to the solver's particles."""
+        if len(packed) == 0:
+            return
+        n0 = int(solver.size)
+        solver.resize_particles(n0 + len(packed))
+        for name, a in self.unpack(packed).items():
+            getattr(solver, name)[n0:] = a
+
     def read(self, solver, rows: slice | None = None) -> dict:
         """A copy of the solver's state fields (rows: a slice of storage rows)."""
         rows = slice(None) if rows is None else rows

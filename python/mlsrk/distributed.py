@@ -86,7 +86,7 @@ class DistributedSolver:
         self._phase_enabled = False
         self._local = None
         self._layout = None
-        self._own = None
+        self._n_own = 0
         self._pressure = None
         self._last_dt = float(solver.last_dt)
         self._timings: dict = {}
@@ -172,7 +172,8 @@ class DistributedSolver:
                                      self._periodic[axis])
 
     def _scatter(self):
-        """This process's particles of the full state (every process holds it)."""
+        """Loads this process's particles of the full state (every process holds it) into
+        its core solver: rows [0, n_own) are the owned particles from here on."""
         if self._phase_enabled:
             raise NotImplementedError("the phase field does not run over MPI processes (its "
                                       "spectrum estimate and sub-steps are global); run it on "
@@ -180,63 +181,67 @@ class DistributedSolver:
         if self._local is None:
             self._local = self._make_local()
             self._layout = RowLayout(self._global)
-        full = self._layout.read(self._global)
+        g = self._global
+        x = np.asarray(g.positions)
         self._slabs = None
-        self._balance(full["positions"])
-        mine = self._slabs.owner(full["positions"]) == self._comm.Get_rank()
-        self._own = self._sorted(RowLayout.take(full, mine))
+        self._balance(x)
+        mine = np.flatnonzero(self._slabs.owner(x) == self._comm.Get_rank())
+        mine = mine[self._cell_order(x[mine])]
+        self._layout.write(self._local, self._layout.take_from(g, mine))
+        self._n_own = len(mine)
         self._stepped = False  # the local solver's pressure rows are not the owned rows
-        loc, g = self._local, self._global
+        loc = self._local
         loc.set_time(g.time)
         loc.set_steps(g.steps)
         for k in range(self._colliders):
             loc.set_collider(k, g.collider(k))
 
-    def _sorted(self, state):
-        """Owned rows in cell order (memory locality; the core does not reorder a piece)."""
-        x = state["positions"]
+    def _cell_order(self, x):
+        """Rows in cell order (memory locality; the core does not reorder a piece)."""
         if len(x) == 0:
-            return state
+            return np.arange(0)
         cell = 2.0 * self._params.kernel_scale * self._params.spacing
         key = np.floor((x - x.min(axis=0)) / cell).astype(np.int64)
-        order = np.lexsort(tuple(key[:, k] for k in range(key.shape[1])))
-        return RowLayout.take(state, order)
+        return np.lexsort(tuple(key[:, k] for k in range(key.shape[1])))
 
     def _migrate(self):
-        """Particles that left their slab move to its owner; the slabs are recut by particle
-        count every REBALANCE_INTERVAL steps."""
-        lay, comm, rank = self._layout, self._comm, self._comm.Get_rank()
-        steps = int(self._local.steps)
+        """Drops the halo, sends the particles that left the slab to its owner and appends
+        those that arrived; the slabs are recut by particle count every REBALANCE_INTERVAL
+        steps, the owned rows put in cell order every reorder_interval steps."""
+        lay, comm, rank, loc = self._layout, self._comm, self._comm.Get_rank(), self._local
+        steps = int(loc.steps)
+        x = np.asarray(loc.positions[:self._n_own])
         if steps % REBALANCE_INTERVAL == 0:
-            self._balance(self._own["positions"])
-        dest = self._slabs.owner(self._own["positions"])
-        blocks = [lay.pack(self._own, dest == r) if r != rank else np.empty((0, lay.width))
-                  for r in range(comm.Get_size())]
+            self._balance(x)
+        dest = self._slabs.owner(x)
+        blocks = [lay.pack_from(loc, np.flatnonzero(dest == r)) if r != rank else
+                  np.empty((0, lay.width)) for r in range(comm.Get_size())]
         arrived = exchange_rows(comm, blocks)
         self.stats["migrated_rows"] += len(arrived)
-        kept = RowLayout.take(self._own, dest == rank)
-        own = RowLayout.concat([kept, lay.unpack(arrived)]) if len(arrived) else kept
+        keep = np.flatnonzero(dest == rank)
         reorder = self._params.reorder_interval
-        if len(arrived) or (reorder > 0 and steps % reorder == 0):
-            own = self._sorted(own)
-        self._own = own
+        if reorder > 0 and steps % reorder == 0:
+            keep = keep[self._cell_order(x[keep])]
+        loc.select_particles(keep)
+        lay.append(loc, arrived)
+        self._n_own = len(keep) + len(arrived)
 
     def _build_halo(self):
-        """Copies to every process the particles within the halo depth of its slab, and
-        loads owned + halo rows into the local solver with its partition callbacks."""
+        """Copies to every process the particles within the halo depth of its slab (rows
+        [n_own, ...) of its core solver) and sets the partition callbacks."""
         from mpi4py import MPI
-        lay, comm, rank = self._layout, self._comm, self._comm.Get_rank()
+        lay, comm, rank, loc = self._layout, self._comm, self._comm.Get_rank(), self._local
         depth = halo_depth(self._params)
-        x = self._own["positions"]
-        masks = [self._slabs.halo_mask(x, r, depth) if r != rank else np.zeros(len(x), bool)
-                 for r in range(comm.Get_size())]
-        exported = np.flatnonzero(np.logical_or.reduce(masks)) if masks else np.empty(0, np.int64)
-        halo = exchange_rows(comm, [lay.pack(self._own, m) for m in masks])
+        n_own = self._n_own
+        x = np.asarray(loc.positions[:n_own])
+        rows = [np.flatnonzero(self._slabs.halo_mask(x, r, depth)) if r != rank else
+                np.empty(0, np.int64) for r in range(comm.Get_size())]
+        exported = np.unique(np.concatenate(rows)).astype(np.int64)
+        halo = exchange_rows(comm, [lay.pack_from(loc, r) for r in rows])
         self.stats["halo_bytes"] += halo.nbytes
-        n_own, n_halo = len(x), len(halo)
-        local_state = RowLayout.concat([self._own, lay.unpack(halo)]) if n_halo else self._own
-        lay.write(self._local, local_state)
-        ids = local_state["ids"].astype(np.int64)
+        n_halo = len(halo)
+        lay.append(loc, halo)
+        ids = np.array(loc.ids, dtype=np.int64)
         shared = np.concatenate([exported, np.arange(n_own, n_own + n_halo)]).astype(np.int64)
 
         def reduce_sum(a):
@@ -277,7 +282,7 @@ class DistributedSolver:
     def _check_dt(self, dt):
         """The core's runaway check for the global Δt, its message from the process holding
         the fastest particle."""
-        u = self._own["velocities"]
+        u = np.asarray(self._local.velocities[:self._n_own])
         fastest = float(np.max(np.linalg.norm(u, axis=1), initial=0.0))
         err = None
         try:
@@ -301,7 +306,6 @@ class DistributedSolver:
             if until is not None and now + dt * (1.0 + 1e-9) >= until:
                 dt = until - now
         taken = self._collective(lambda: self._local.step(dt))
-        self._own = self._layout.read(self._local, slice(0, len(self._own["ids"])))
         t2 = _t.perf_counter()
         self.stats["exchange_seconds"] += t1 - t0
         self.stats["step_seconds"] += t2 - t1
@@ -315,12 +319,12 @@ class DistributedSolver:
         read it as on one process), and the pressure of the last step."""
         from mpi4py import MPI
         lay, comm = self._layout, self._comm
-        n_own = len(self._own["ids"])
+        n_own = self._n_own
         if self._stepped:
             p = np.array(self._local.pressure[:n_own])
         else:
             p = np.full(n_own, np.nan)
-        rows = np.concatenate([lay.pack(self._own), p[:, None]], axis=1)
+        rows = np.concatenate([lay.pack_from(self._local, np.arange(n_own)), p[:, None]], axis=1)
         width = rows.shape[1]
         counts = np.array(comm.allgather(rows.size), dtype=np.int64)
         out = np.empty((int(counts.sum()) // width, width))

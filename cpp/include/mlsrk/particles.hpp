@@ -3,6 +3,7 @@
 // pass streams only the fields it reads and Python sees every field as a NumPy view.
 // Matrices are Eigen column-major: F[i](r, c) sits at r + Dim·c inside particle i's block.
 #include <algorithm>
+#include <type_traits>
 #include <vector>
 
 #include "mlsrk/parallel.hpp"
@@ -54,6 +55,9 @@ struct ParticleData {
   // n particles: rows past the old size are value-initialized (a distributed run's driver
   // then writes every field, python/mlsrk/distributed.py).
   void resize(Index n);
+  // Keeps the rows `rows` in that order (new[k] = old[rows[k]]) and drops the others: a
+  // distributed run's driver drops its halo and the particles that left its slab.
+  void select(const std::vector<Index>& rows);
 
   // Applies new[k] = old[order[k]] to every field, writing back into the same buffers so
   // that NumPy views stay valid.
@@ -96,6 +100,16 @@ void for_each_field(P& p, F&& f) {
 template <int Dim>
 void ParticleData<Dim>::resize(Index n) {
   for_each_field(*this, [&](const ParticleFieldInfo&, auto& v) { v.resize(static_cast<size_t>(n)); });
+}
+
+template <int Dim>
+void ParticleData<Dim>::select(const std::vector<Index>& rows) {
+  for_each_field(*this, [&](const ParticleFieldInfo&, auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    std::vector<T> out(rows.size());
+    for (size_t k = 0; k < rows.size(); ++k) out[k] = v[rows[k]];
+    v.swap(out);
+  });
 }
 
 template <int Dim>

@@ -111,6 +111,12 @@ class Solver {
   // Sets the particle count to n (new rows zero-initialized): the driver of a distributed
   // run then writes every state field through the views.
   void resize_particles(Index n) { p_.resize(n); }
+  // Keeps the particles of storage rows `rows`, in that order (the driver's migration).
+  void select_particles(const std::vector<Index>& rows) {
+    for (Index r : rows)
+      if (r < 0 || r >= p_.size()) throw std::out_of_range("select_particles: row out of range");
+    p_.select(rows);
+  }
   // The runaway check of step(dt ≤ 0), for a step size chosen elsewhere (a global Δt).
   void check_time_step(double dt) const { check_dt(dt); }
   const std::array<double, kPassCount>& timings() const { return timings_; }

@@ -208,6 +208,13 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def_property_readonly("partition_owned", [](const S& s) { return s.partition().owned; })
       .def("resize_particles", &S::resize_particles, py::arg("n"),
            "Sets the particle count (new rows zeroed); the views must be fetched again.")
+      .def("select_particles", [](S& s, py::array_t<Index, py::array::c_style | py::array::forcecast> rows) {
+             if (rows.ndim() != 1) throw py::value_error("rows must have shape (k,)");
+             std::vector<Index> r(rows.data(), rows.data() + rows.shape(0));
+             s.select_particles(r);
+           }, py::arg("rows"),
+           "Keeps the particles of storage rows `rows` in that order, drops the rest; the views "
+           "must be fetched again.")
       .def("check_time_step", &S::check_time_step, py::arg("dt"),
            "The runaway check of an adaptive step for a step size chosen elsewhere.")
       .def("stable_dt", &S::stable_dt)
