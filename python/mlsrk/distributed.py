@@ -222,6 +222,8 @@ class DistributedSolver:
         reorder = self._params.reorder_interval
         if reorder > 0 and steps % reorder == 0:
             keep = keep[self._cell_order(x[keep])]
+        else:
+            keep = _fill_holes(keep, len(x))
         loc.select_particles(keep)
         lay.append(loc, arrived)
         self._n_own = len(keep) + len(arrived)
@@ -362,3 +364,19 @@ class DistributedSolver:
             self._local.set_time(until)
         self._gather()
         return taken
+
+
+def _fill_holes(keep: np.ndarray, n: int) -> np.ndarray:
+    """The kept rows (sorted, of n) as a row selection that moves only the kept rows from
+    the tail into the holes the departed ones leave (rows[k] ≥ k: the core selects in place
+    and copies only those rows; the order changes only there)."""
+    m = len(keep)
+    if m == n:
+        return keep
+    rows = np.arange(m)
+    kept = np.zeros(n, dtype=bool)
+    kept[keep] = True
+    holes = np.flatnonzero(~kept[:m])          # departed rows among the first m
+    tail = np.flatnonzero(kept[m:]) + m        # kept rows past the first m
+    rows[holes] = tail                         # as many as holes
+    return rows

@@ -104,8 +104,19 @@ void ParticleData<Dim>::resize(Index n) {
 
 template <int Dim>
 void ParticleData<Dim>::select(const std::vector<Index>& rows) {
+  // In place when every row comes from at or after its new place (rows[k] ≥ k: a truncation,
+  // or holes filled from the tail): row rows[k] is then read before anything overwrites it,
+  // and the copy costs only the moved rows.
+  bool in_place = true;
+  for (size_t k = 0; k < rows.size() && in_place; ++k) in_place = rows[k] >= static_cast<Index>(k);
   for_each_field(*this, [&](const ParticleFieldInfo&, auto& v) {
     using T = typename std::decay_t<decltype(v)>::value_type;
+    if (in_place) {
+      for (size_t k = 0; k < rows.size(); ++k)
+        if (rows[k] != static_cast<Index>(k)) v[k] = v[rows[k]];
+      v.resize(rows.size());
+      return;
+    }
     std::vector<T> out(rows.size());
     for (size_t k = 0; k < rows.size(); ++k) out[k] = v[rows[k]];
     v.swap(out);
