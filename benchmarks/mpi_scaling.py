@@ -55,8 +55,9 @@ def worker(args):
     sim.advance(sim.time + (args.steps - 0.5) * dt)
     wall = time.perf_counter() - t0
     steps = sim.steps - 1
+    import os as _os
     rec = {"particles": sim.num_particles, "steps": steps, "wall_seconds": wall,
-           "build_seconds": t_build}
+           "build_seconds": t_build, "load_average": _os.getloadavg()[0]}
     s = getattr(sim._solver, "stats", None)
     if s is not None:
         from mpi4py import MPI
@@ -117,26 +118,38 @@ def main():
         for _ in range(args.repeat):
             for P in (1, 2):
                 r = run(P, args.particles, args.steps, mpiexec)
-                walls[P].append(r["wall_seconds"] / r["steps"])
+                per_step = r["wall_seconds"] / r["steps"]
                 extra = ""
                 if P > 1:
+                    # the steps alone (migration, halo, core step with its reductions), the
+                    # slowest process; the advance() call also scatters and gathers once
+                    steady = max((s["exchange_seconds"] + s["step_seconds"]) / s["steps"]
+                                 for s in r["per_process"])
                     s0 = r["per_process"][0]
-                    extra = (f", exchange {s0['exchange_seconds'] / s0['steps']:.3f} s/step, "
-                             f"core step {s0['step_seconds'] / s0['steps']:.3f} s/step (rank 0)")
-                print(f"scaling: N = {r['particles']:.3g}, P = {P}: "
-                      f"{r['wall_seconds'] / r['steps']:.3f} s/step over {r['steps']} steps{extra}",
-                      flush=True)
+                    extra = (f" ({steady:.3f} s/step in the steps: exchange "
+                             f"{s0['exchange_seconds'] / s0['steps']:.3f}, core step "
+                             f"{s0['step_seconds'] / s0['steps']:.3f} on rank 0; the rest is the "
+                             f"advance() call's scatter and gather)")
+                    r["steady_seconds_per_step"] = steady
+                walls[P].append((per_step, r.get("steady_seconds_per_step", per_step)))
+                print(f"scaling: N = {r['particles']:.3g}, P = {P}: {per_step:.3f} s/step over "
+                      f"{r['steps']} steps in one advance(){extra}; load average "
+                      f"{r['load_average']:.1f}", flush=True)
                 records.append({"case": "strong_scaling", "dim": 2, "particles": r["particles"],
                                 "steps": r["steps"], "threads": 1, "processes": P,
                                 "wall_seconds": r["wall_seconds"], "seconds_per_step":
                                 r["wall_seconds"] / r["steps"], "detail": r.get("per_process"),
                                 "commit": revision()})
-        best = {P: min(v) for P, v in walls.items()}
-        speedup = best[1] / best[2]
-        print(f"strong scaling 1 -> 2 processes at N = {args.particles:.3g}: speedup "
-              f"{speedup:.2f} (best of {args.repeat}: {best[1]:.3f} / {best[2]:.3f} s per step)")
+        best = {P: min(w for w, _ in v) for P, v in walls.items()}
+        steady = {P: min(s for _, s in v) for P, v in walls.items()}
+        speedup, speedup_steps = best[1] / best[2], steady[1] / steady[2]
+        print(f"strong scaling 1 -> 2 processes at N = {args.particles:.3g}, 1 thread each "
+              f"(best of {args.repeat}): {speedup:.2f} for the advance() call "
+              f"({best[1]:.3f} / {best[2]:.3f} s per step), {speedup_steps:.2f} for the steps "
+              f"alone ({steady[1]:.3f} / {steady[2]:.3f})")
         records.append({"case": "speedup", "dim": 2, "particles": args.particles, "threads": 1,
-                        "error_metric": "speedup_1_to_2", "value": speedup, "commit": revision()})
+                        "steps": args.steps, "error_metric": "speedup_1_to_2", "value": speedup,
+                        "speedup_steps_alone": speedup_steps, "commit": revision()})
     path = write_json("mpi_scaling.json" if not args.volume_only else "mpi_volume.json", records)
     print(f"wrote {path}")
 

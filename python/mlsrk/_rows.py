@@ -80,6 +80,16 @@ class RowLayout:
         for name in self.names:
             getattr(solver, name)[...] = state[name]
 
+    def write_packed(self, solver, packed: np.ndarray) -> None:
+        """Makes the solver hold exactly the packed rows (one strided copy per field)."""
+        n = len(packed)
+        if solver.size != n:
+            solver.resize_particles(n)
+        for name in self.names:
+            sl = self.slices[name]
+            view = getattr(solver, name)
+            view.reshape(n, sl.stop - sl.start)[...] = packed[:, sl]
+
     @staticmethod
     def concat(parts: list) -> dict:
         return {name: np.concatenate([p[name] for p in parts]) for name in parts[0]}

@@ -93,6 +93,7 @@ class DistributedSolver:
         self._slabs = None
         self._halo_rows = 0
         self._stepped = False
+        self._fingerprint = None
         self.stats = {"steps": 0, "halo_rows": 0, "owned_rows": 0, "halo_bytes": 0,
                       "migrated_rows": 0, "exchange_seconds": 0.0, "step_seconds": 0.0}
 
@@ -122,7 +123,26 @@ class DistributedSolver:
 
     def set_time(self, t):
         self._pressure = None  # a restored state: the gathered pressure is stale
+        self._fingerprint = None
         return self._global.set_time(t)
+
+    def set_steps(self, s):
+        self._fingerprint = None
+        return self._global.set_steps(s)
+
+    def set_collider(self, k, c):
+        self._fingerprint = None
+        return self._global.set_collider(k, c)
+
+    def _state_fingerprint(self):
+        """A checksum of the full state (every field's words summed with wraparound), to
+        tell whether anything changed it since the last gather."""
+        g = self._global
+        words = []
+        for name in self._layout.names:
+            b = np.ascontiguousarray(getattr(g, name)).view(np.uint8).reshape(-1)
+            words.append(int(b.view(np.uint64).sum()) if b.size % 8 == 0 else int(b.sum(dtype=np.uint64)))
+        return (float(g.time), int(g.steps), int(g.size), tuple(words))
 
     @property
     def pressure(self):
@@ -181,6 +201,10 @@ class DistributedSolver:
         if self._local is None:
             self._local = self._make_local()
             self._layout = RowLayout(self._global)
+        elif self._fingerprint is not None and self._fingerprint == self._state_fingerprint():
+            # Nothing changed the state since the last gather: the processes go on with
+            # their rows and slabs (as within one advance() call).
+            return
         g = self._global
         x = np.asarray(g.positions)
         self._slabs = None
@@ -332,17 +356,18 @@ class DistributedSolver:
         out = np.empty((int(counts.sum()) // width, width))
         displ = np.concatenate([[0], np.cumsum(counts)[:-1]])
         comm.Allgatherv(np.ascontiguousarray(rows), [out, (counts, displ), MPI.DOUBLE])
-        full = lay.unpack(out[:, :-1])
-        order = np.argsort(full["ids"], kind="stable")
-        full = RowLayout.take(full, order)
+        ids = out[:, lay.slices["ids"].start]
+        order = np.argsort(ids, kind="stable")
+        out = out[order]
         g, loc = self._global, self._local
-        lay.write(g, full)
+        lay.write_packed(g, out[:, :-1])
         g.set_time(loc.time)
         g.set_steps(loc.steps)
         for k in range(self._colliders):
             g.set_collider(k, loc.collider(k))
         if self._stepped:
-            self._pressure = out[order, -1]
+            self._pressure = np.ascontiguousarray(out[:, -1])
+        self._fingerprint = self._state_fingerprint()
         for k, v in dict(loc.timings).items():
             self._timings[k] = self._timings.get(k, 0.0) + v
         loc.reset_timings()
