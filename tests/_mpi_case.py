@@ -43,7 +43,7 @@ def main(argv):
     if sim.is_root:
         order = np.argsort(sim.ids, kind="stable")
         np.savez(out, ids=sim.ids[order], positions=sim.positions[order],
-                 velocities=sim.velocities[order], pressure=np.asarray(sim.pressure)[order],
+                 velocities=sim.velocities[order], F=sim.F[order], pressure=np.asarray(sim.pressure)[order],
                  time=sim.time, steps=sim.steps,
                  stats=str(getattr(sim._solver, "stats", {})))
 

@@ -39,15 +39,20 @@ def _mpi_problem():
     exe = _mpiexec()
     if exe is None:
         return "no mpiexec (pip install 'mlsrk[mpi]' brings MPICH's)"
-    code = "from mpi4py import MPI; c = MPI.COMM_WORLD; print(c.allreduce(1))"
-    try:
-        r = subprocess.run([exe, "-n", "2", sys.executable, "-c", code], env=ENV,
-                           capture_output=True, text=True, timeout=60)
-    except (OSError, subprocess.TimeoutExpired) as e:
-        return f"mpiexec -n 2 does not start: {e}"
-    if r.returncode != 0 or r.stdout.split() != ["2", "2"]:
-        return f"mpiexec -n 2 does not start two processes: {r.stdout!r} {r.stderr[-500:]!r}"
-    return None
+    code = ("from mpi4py import MPI; c = MPI.COMM_WORLD; n = c.allreduce(1)\n"
+            "if c.Get_rank() == 0: print(n)")
+    why = None
+    for _ in range(3):  # a loaded machine may fail one start: try again before skipping
+        try:
+            r = subprocess.run([exe, "-n", "2", sys.executable, "-c", code], env=ENV,
+                               capture_output=True, text=True, timeout=60)
+        except (OSError, subprocess.TimeoutExpired) as e:
+            why = f"mpiexec -n 2 does not start: {e}"
+            continue
+        if r.returncode == 0 and r.stdout.split() == ["2"]:
+            return None
+        why = f"mpiexec -n 2 does not start two processes: {r.stdout!r} {r.stderr[-500:]!r}"
+    return why
 
 
 @pytest.fixture
@@ -103,6 +108,7 @@ def test_processes_give_the_single_process_answer(mpi, tmp_path_factory, scene, 
     assert np.array_equal(got["ids"], ref["ids"])
     assert dx <= TOL
     assert du <= 1e-10
+    assert np.abs(got["F"] - ref["F"]).max() <= 1e-10  # the gathered state is the whole state
     assert np.allclose(got["pressure"], ref["pressure"], rtol=1e-9,
                        atol=1e-9 * np.abs(ref["pressure"]).max())
 

@@ -87,8 +87,9 @@ class RowLayout:
             solver.resize_particles(n)
         for name in self.names:
             sl = self.slices[name]
-            view = getattr(solver, name)
-            view.reshape(n, sl.stop - sl.start)[...] = packed[:, sl]
+            # (the matrix views are column-major per particle: assign in their own shape,
+            # a reshape of such a view would be a copy)
+            getattr(solver, name)[...] = packed[:, sl].reshape((n,) + self.shapes[name])
 
     @staticmethod
     def concat(parts: list) -> dict:
