@@ -22,9 +22,13 @@ def main(argv):
         comm = MPI.COMM_WORLD
         rest = rest[1:]
     scene = scenes.load(name)
-    for item in rest:
+    for item in rest:  # solver keys, or domain.KEY (walls, wall_friction)
         key, value = item.split("=")
-        scene.solver[key] = float(value)
+        if key.startswith("domain."):
+            key = key[len("domain."):]
+            scene.domain[key] = value if key == "walls" else float(value)
+        else:
+            scene.solver[key] = float(value)
     sim = scene.build(resolution=resolution, threads=1, comm=comm)
     if until == "diverge":
         dt = 50 * sim.stable_dt()

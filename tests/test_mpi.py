@@ -74,34 +74,36 @@ def _run(args, procs=None, mpiexec=None, cwd=None, check=True):
     return r
 
 
-# (scene, resolution, until): about 200 steps each
+# (scene, resolution, until, overrides): about 200 steps each; the sand also on slip walls
+# with Coulomb friction (the friction's per-patch sums are global)
 CASES = [
-    ("dam_break_2d", 1.0, 0.028),
-    ("dam_break_3d", 0.75, 0.075),
-    ("sand_column_collapse", 1.0, 0.075),
+    ("dam_break_2d", 1.0, 0.028, ()),
+    ("dam_break_3d", 0.75, 0.075, ()),
+    ("sand_column_collapse", 1.0, 0.075, ()),
+    ("sand_column_collapse", 1.0, 0.075, ("domain.walls=slip", "domain.wall_friction=0.4")),
 ]
 
 
 @functools.lru_cache(maxsize=None)
-def _reference(tmp, scene, resolution, until):
-    out = os.path.join(tmp, f"ref_{scene}.npz")
-    _run([CASE, scene, str(resolution), str(until), out])
+def _reference(tmp, scene, resolution, until, overrides):
+    out = os.path.join(tmp, f"ref_{scene}_{len(overrides)}.npz")
+    _run([CASE, scene, str(resolution), str(until), out, *overrides])
     return dict(np.load(out))
 
 
 @pytest.mark.parametrize("procs", [2, 3])
-@pytest.mark.parametrize("scene,resolution,until", CASES)
+@pytest.mark.parametrize("scene,resolution,until,overrides", CASES)
 def test_processes_give_the_single_process_answer(mpi, tmp_path_factory, scene, resolution,
-                                                  until, procs):
+                                                  until, overrides, procs):
     tmp = str(tmp_path_factory.getbasetemp())
-    ref = _reference(tmp, scene, resolution, until)
-    out = os.path.join(tmp, f"{scene}_{procs}.npz")
-    _run([CASE, scene, str(resolution), str(until), out, "mpi"], procs, mpi)
+    ref = _reference(tmp, scene, resolution, until, overrides)
+    out = os.path.join(tmp, f"{scene}_{len(overrides)}_{procs}.npz")
+    _run([CASE, scene, str(resolution), str(until), out, "mpi", *overrides], procs, mpi)
     got = dict(np.load(out))
     extent = np.ptp(ref["positions"], axis=0).max()
     dx = np.abs(got["positions"] - ref["positions"]).max() / extent
     du = np.abs(got["velocities"] - ref["velocities"]).max() / np.abs(ref["velocities"]).max()
-    print(f"{scene} on {procs} processes: {int(ref['steps'])} steps, {len(ref['ids'])} "
+    print(f"{scene} {' '.join(overrides)} on {procs} processes: {int(ref['steps'])} steps, {len(ref['ids'])} "
           f"particles, max |dx| / extent = {dx:.2e}, max |du| / max |u| = {du:.2e}, "
           f"bit-identical: {np.array_equal(got['positions'], ref['positions'])}; {got['stats']}")
     assert int(got["steps"]) == int(ref["steps"]) >= 150

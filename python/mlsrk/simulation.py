@@ -731,11 +731,23 @@ class Simulation:
                                       "frames [{elapsed}<{remaining}{postfix}]")
             for i, (k, t) in enumerate(times):
                 self._solver.advance(t)
-                if writer is not None:
-                    self._write_frame(writer, fields)
-                if on_frame is not None:
-                    on_frame(self, FrameEvent(k, self.time, 0 if writer is None else
-                                              writer.num_frames, i == len(times) - 1))
+                failed = None
+                try:
+                    if writer is not None:
+                        self._write_frame(writer, fields)
+                    if on_frame is not None:
+                        on_frame(self, FrameEvent(k, self.time, 0 if writer is None else
+                                                  writer.num_frames, i == len(times) - 1))
+                except BaseException as e:
+                    failed = e
+                if self.comm is not None and self.comm.allreduce(int(failed is not None)):
+                    # rank 0 writes: a write that failed there stops every process (the
+                    # others would wait for it in the next step)
+                    if failed is None:
+                        raise RuntimeError("another MPI process stopped writing the run's "
+                                           "files (its error is the one to read)")
+                if failed is not None:
+                    raise failed
                 if bar is not None:
                     bar.set_postfix_str(f"t={self.time:.3f}s, {self.steps - steps0} steps")
                     bar.update(1)
