@@ -51,12 +51,13 @@ def worker(args):
     t_build = time.perf_counter() - t0
     sim.step()  # warm-up: a first step (number-density references, the first scatter)
     dt = sim.last_dt
-    t0 = time.perf_counter()
+    sim.reset_timings()  # and the distributed counters
+    t0, c0 = time.perf_counter(), time.process_time()
     sim.advance(sim.time + (args.steps - 0.5) * dt)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     steps = sim.steps - 1
     import os as _os
-    rec = {"particles": sim.num_particles, "steps": steps, "wall_seconds": wall,
+    rec = {"particles": sim.num_particles, "steps": steps, "wall_seconds": wall, "cpu_seconds": cpu,
            "build_seconds": t_build, "load_average": _os.getloadavg()[0]}
     s = getattr(sim._solver, "stats", None)
     if s is not None:
@@ -131,7 +132,16 @@ def main():
                              f"{s0['step_seconds'] / s0['steps']:.3f} on rank 0; the rest is the "
                              f"advance() call's scatter and gather)")
                     r["steady_seconds_per_step"] = steady
-                walls[P].append((per_step, r.get("steady_seconds_per_step", per_step)))
+                    # work per process: CPU time of the steps less the CPU time in MPI calls
+                    # (MPICH polls while it waits), the slowest process
+                    work = max((s["cpu_seconds"] - s["mpi_cpu_seconds"]) / s["steps"]
+                               for s in r["per_process"])
+                    extra += f"; CPU work {work:.3f} s/step (slowest process, MPI waits excluded)"
+                else:
+                    work = r["cpu_seconds"] / r["steps"]
+                    extra = f"; CPU {work:.3f} s/step"
+                r["work_seconds_per_step"] = work
+                walls[P].append((per_step, r.get("steady_seconds_per_step", per_step), work))
                 print(f"scaling: N = {r['particles']:.3g}, P = {P}: {per_step:.3f} s/step over "
                       f"{r['steps']} steps in one advance(){extra}; load average "
                       f"{r['load_average']:.1f}", flush=True)
@@ -140,16 +150,20 @@ def main():
                                 "wall_seconds": r["wall_seconds"], "seconds_per_step":
                                 r["wall_seconds"] / r["steps"], "detail": r.get("per_process"),
                                 "commit": revision()})
-        best = {P: min(w for w, _ in v) for P, v in walls.items()}
-        steady = {P: min(s for _, s in v) for P, v in walls.items()}
+        best = {P: min(v[0] for v in vs) for P, vs in walls.items()}
+        steady = {P: min(v[1] for v in vs) for P, vs in walls.items()}
+        work = {P: min(v[2] for v in vs) for P, vs in walls.items()}
         speedup, speedup_steps = best[1] / best[2], steady[1] / steady[2]
+        speedup_work = work[1] / work[2]
         print(f"strong scaling 1 -> 2 processes at N = {args.particles:.3g}, 1 thread each "
-              f"(best of {args.repeat}): {speedup:.2f} for the advance() call "
+              f"(best of {args.repeat}): wall {speedup:.2f} for the advance() call "
               f"({best[1]:.3f} / {best[2]:.3f} s per step), {speedup_steps:.2f} for the steps "
-              f"alone ({steady[1]:.3f} / {steady[2]:.3f})")
+              f"alone ({steady[1]:.3f} / {steady[2]:.3f}); CPU work {speedup_work:.2f} "
+              f"({work[1]:.3f} / {work[2]:.3f})")
         records.append({"case": "speedup", "dim": 2, "particles": args.particles, "threads": 1,
                         "steps": args.steps, "error_metric": "speedup_1_to_2", "value": speedup,
-                        "speedup_steps_alone": speedup_steps, "commit": revision()})
+                        "speedup_steps_alone": speedup_steps, "speedup_cpu_work": speedup_work,
+                        "commit": revision()})
     path = write_json("mpi_scaling.json" if not args.volume_only else "mpi_volume.json", records)
     print(f"wrote {path}")
 

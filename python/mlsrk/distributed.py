@@ -25,6 +25,9 @@ global power iterations and neighbour passes per sub-step; refused with a messag
 
 from __future__ import annotations
 
+import contextlib
+import time
+
 import numpy as np
 
 from . import _core
@@ -95,7 +98,8 @@ class DistributedSolver:
         self._stepped = False
         self._fingerprint = None
         self.stats = {"steps": 0, "halo_rows": 0, "owned_rows": 0, "halo_bytes": 0,
-                      "migrated_rows": 0, "exchange_seconds": 0.0, "step_seconds": 0.0}
+                      "migrated_rows": 0, "exchange_seconds": 0.0, "step_seconds": 0.0,
+                      "cpu_seconds": 0.0, "mpi_cpu_seconds": 0.0}
 
     # ---- scene building: recorded for the per-process solver, forwarded -------------
     def __getattr__(self, name):
@@ -160,6 +164,7 @@ class DistributedSolver:
         return t
 
     def reset_timings(self):
+        self.stats = {k: type(v)() for k, v in self.stats.items()}
         self._timings = {}
         self._global.reset_timings()
         if self._local is not None:
@@ -240,7 +245,8 @@ class DistributedSolver:
         dest = self._slabs.owner(x)
         blocks = [lay.pack_from(loc, np.flatnonzero(dest == r)) if r != rank else
                   np.empty((0, lay.width)) for r in range(comm.Get_size())]
-        arrived = exchange_rows(comm, blocks)
+        with self._in_mpi():
+            arrived = exchange_rows(comm, blocks)
         self.stats["migrated_rows"] += len(arrived)
         keep = np.flatnonzero(dest == rank)
         reorder = self._params.reorder_interval
@@ -263,7 +269,9 @@ class DistributedSolver:
         rows = [np.flatnonzero(self._slabs.halo_mask(x, r, depth)) if r != rank else
                 np.empty(0, np.int64) for r in range(comm.Get_size())]
         exported = np.unique(np.concatenate(rows)).astype(np.int64)
-        halo = exchange_rows(comm, [lay.pack_from(loc, r) for r in rows])
+        blocks = [lay.pack_from(loc, r) for r in rows]
+        with self._in_mpi():
+            halo = exchange_rows(comm, blocks)
         self.stats["halo_bytes"] += halo.nbytes
         n_halo = len(halo)
         lay.append(loc, halo)
@@ -271,13 +279,16 @@ class DistributedSolver:
         shared = np.concatenate([exported, np.arange(n_own, n_own + n_halo)]).astype(np.int64)
 
         def reduce_sum(a):
-            comm.Allreduce(MPI.IN_PLACE, a, op=MPI.SUM)
+            with self._in_mpi():
+                comm.Allreduce(MPI.IN_PLACE, a, op=MPI.SUM)
 
         def reduce_max(a):
-            comm.Allreduce(MPI.IN_PLACE, a, op=MPI.MAX)
+            with self._in_mpi():
+                comm.Allreduce(MPI.IN_PLACE, a, op=MPI.MAX)
 
         def components(labels, count):
-            return global_components(comm, labels, count, ids, shared)
+            with self._in_mpi():
+                return global_components(comm, labels, count, ids, shared)
 
         self._local.set_partition(n_own, reduce_sum, reduce_max, components)
         self._halo_rows = n_halo
@@ -292,7 +303,8 @@ class DistributedSolver:
             out = fn()
         except _core.DivergenceError as e:
             err, out = str(e), None
-        errors = [e for e in self._comm.allgather(err) if e]
+        with self._in_mpi():
+            errors = [e for e in self._comm.allgather(err) if e]
         if errors:
             raise _core.DivergenceError(errors[0] if len(set(errors)) == 1 else
                                         " | ".join(f"process {r}: {e}" for r, e in
@@ -303,7 +315,9 @@ class DistributedSolver:
         """The single-process stable_dt: the halo rows are exact at the step's start, so the
         minimum over processes of min(owned + halo) is the global minimum."""
         from mpi4py import MPI
-        return self._comm.allreduce(float(self._local.stable_dt()), op=MPI.MIN)
+        dt = float(self._local.stable_dt())
+        with self._in_mpi():
+            return self._comm.allreduce(dt, op=MPI.MIN)
 
     def _check_dt(self, dt):
         """The core's runaway check for the global Δt, its message from the process holding
@@ -315,12 +329,24 @@ class DistributedSolver:
             self._local.check_time_step(dt)
         except _core.DivergenceError as e:
             err = str(e)
-        got = self._comm.allgather((fastest, err))
+        with self._in_mpi():
+            got = self._comm.allgather((fastest, err))
         if any(e for _, e in got):
             raise _core.DivergenceError(max((f, e) for f, e in got if e)[1])
 
+    @contextlib.contextmanager
+    def _in_mpi(self):
+        """Counts the CPU time spent in MPI calls (MPICH polls while it waits for the other
+        processes): the benchmark's work per process is the step's CPU time less this."""
+        c0 = time.process_time()
+        try:
+            yield
+        finally:
+            self.stats["mpi_cpu_seconds"] += time.process_time() - c0
+
     def _one_step(self, dt: float | None, until: float | None = None) -> float:
         import time as _t
+        c0 = time.process_time()
         t0 = _t.perf_counter()
         self._migrate()
         self._build_halo()
@@ -335,6 +361,7 @@ class DistributedSolver:
         t2 = _t.perf_counter()
         self.stats["exchange_seconds"] += t1 - t0
         self.stats["step_seconds"] += t2 - t1
+        self.stats["cpu_seconds"] += time.process_time() - c0
         self.stats["steps"] += 1
         self._stepped = True
         self._last_dt = float(taken)
