@@ -136,10 +136,15 @@ def main():
                     # (MPICH polls while it waits), the slowest process
                     work = max((s["cpu_seconds"] - s["mpi_cpu_seconds"]) / s["steps"]
                                for s in r["per_process"])
-                    extra += f"; CPU work {work:.3f} s/step (slowest process, MPI waits excluded)"
+                    share = min(s["cpu_seconds"] / max(s["step_seconds"] + s["exchange_seconds"], 1e-12)
+                                for s in r["per_process"])
+                    r["cpu_share"] = share
+                    extra += (f"; CPU work {work:.3f} s/step (slowest process, MPI waits "
+                              f"excluded); each process ran {share:.2f} of the wall time")
                 else:
                     work = r["cpu_seconds"] / r["steps"]
-                    extra = f"; CPU {work:.3f} s/step"
+                    r["cpu_share"] = r["cpu_seconds"] / r["wall_seconds"]
+                    extra = f"; CPU {work:.3f} s/step, ran {r['cpu_share']:.2f} of the wall time"
                 r["work_seconds_per_step"] = work
                 walls[P].append((per_step, r.get("steady_seconds_per_step", per_step), work))
                 print(f"scaling: N = {r['particles']:.3g}, P = {P}: {per_step:.3f} s/step over "
@@ -149,6 +154,8 @@ def main():
                                 "steps": r["steps"], "threads": 1, "processes": P,
                                 "wall_seconds": r["wall_seconds"], "seconds_per_step":
                                 r["wall_seconds"] / r["steps"], "detail": r.get("per_process"),
+                                "cpu_share": r.get("cpu_share"), "load_average": r["load_average"],
+                                "work_seconds_per_step": r["work_seconds_per_step"],
                                 "commit": revision()})
         best = {P: min(v[0] for v in vs) for P, vs in walls.items()}
         steady = {P: min(v[1] for v in vs) for P, vs in walls.items()}
