@@ -157,3 +157,41 @@ def test_divergence_names_global_ids(mpi, tmp_path):
     ids = [int(i) for i in re.findall(r"(\d+) \(material", str(b["message"]))]
     assert ids and all(0 <= i < int(b["size"]) for i in ids)
     assert set(ids) <= set(range(int(b["size"])))
+
+
+@pytest.mark.parametrize("scene,walls", [("dam_break_2d", None), ("sand_column_collapse", "slip")])
+def test_one_piece_partition_is_the_plain_solver_bit_for_bit(scene, walls):
+    """The core's Partition hook (cpp/include/mlsrk/partition.hpp) on one piece that owns
+    every row, with reductions that have nothing to add: the same bits as the plain
+    solver (both without storage reordering, which a piece never does), and the global
+    sums of a step (projections, friction patches) do go through the callbacks."""
+    from mlsrk import scenes
+
+    def build():
+        sc = scenes.load(scene)
+        sc.solver["reorder_interval"] = 0
+        if walls:
+            sc.domain["walls"], sc.domain["wall_friction"] = walls, 0.4
+        return sc.build(resolution=1.0, threads=1)
+
+    plain, piece = build(), build()
+    calls = {"sum": 0, "max": 0, "components": 0}
+
+    def count(kind):
+        def f(*args):
+            calls[kind] += 1
+            return args[1] if kind == "components" else None
+        return f
+
+    piece._solver.set_partition(piece.num_particles, count("sum"), count("max"),
+                                count("components"))
+    for _ in range(60):
+        plain.step()
+        piece.step()
+    print(calls)
+    assert piece._solver.partition_owned == piece.num_particles
+    assert np.array_equal(plain.positions, piece.positions)
+    assert np.array_equal(plain.velocities, piece.velocities)
+    assert calls["components"] == 60 and calls["sum"] >= 60 * 3
+    if walls:
+        assert calls["max"] >= 60  # the friction patches touched
