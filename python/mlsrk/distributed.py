@@ -320,19 +320,19 @@ class DistributedSolver:
             return self._comm.allreduce(dt, op=MPI.MIN)
 
     def _check_dt(self, dt):
-        """The core's runaway check for the global Δt, its message from the process holding
-        the fastest particle."""
-        u = np.asarray(self._local.velocities[:self._n_own])
-        fastest = float(np.max(np.linalg.norm(u, axis=1), initial=0.0))
-        err = None
+        """The core's runaway check for the global Δt. It depends on Δt and the materials
+        only, so every process decides alike without a message; when it fails, the error
+        names the particles of the process holding the fastest one."""
         try:
             self._local.check_time_step(dt)
+            return
         except _core.DivergenceError as e:
             err = str(e)
+        u = np.asarray(self._local.velocities[:self._n_own])
+        fastest = float(np.max(np.linalg.norm(u, axis=1), initial=0.0))
         with self._in_mpi():
             got = self._comm.allgather((fastest, err))
-        if any(e for _, e in got):
-            raise _core.DivergenceError(max((f, e) for f, e in got if e)[1])
+        raise _core.DivergenceError(max(got)[1])
 
     @contextlib.contextmanager
     def _in_mpi(self):
