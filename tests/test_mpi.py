@@ -195,3 +195,17 @@ def test_one_piece_partition_is_the_plain_solver_bit_for_bit(scene, walls):
     assert calls["components"] == 60 and calls["sum"] >= 60 * 3
     if walls:
         assert calls["max"] >= 60  # the friction patches touched
+
+
+def test_runaway_names_the_fastest_global_id(mpi):
+    """A particle thrown at 3e5 m/s makes the global stable Δt collapse: every process stops
+    with the core's runaway error, naming that particle's global id."""
+    code = ("import mlsrk\nfrom mpi4py import MPI\n"
+            "sim = mlsrk.scenes.load('dam_break_2d').build(resolution=0.5, threads=1, "
+            "comm=MPI.COMM_WORLD)\nsim.step()\nsim.velocities[sim.ids == 7] = [3e5, 0.0]\n"
+            "try:\n    sim.step()\nexcept mlsrk.DivergenceError as e:\n    print('ERR', e)\n")
+    r = _run(["-c", code], 2, mpi)
+    lines = [ln for ln in r.stdout.splitlines() if ln.startswith("ERR")]
+    print("\n".join(lines))
+    assert len(lines) == 2
+    assert all("ran away at step 1" in ln and "ids 7 (" in ln for ln in lines)
