@@ -203,7 +203,9 @@ def test_runaway_names_the_fastest_global_id(mpi):
     code = ("import mlsrk\nfrom mpi4py import MPI\n"
             "sim = mlsrk.scenes.load('dam_break_2d').build(resolution=0.5, threads=1, "
             "comm=MPI.COMM_WORLD)\nsim.step()\nsim.velocities[sim.ids == 7] = [3e5, 0.0]\n"
-            "try:\n    sim.step()\nexcept mlsrk.DivergenceError as e:\n    print('ERR', e)\n")
+            "msg = 'none'\ntry:\n    sim.step()\nexcept mlsrk.DivergenceError as e:\n    msg = str(e)\n"
+            "msgs = MPI.COMM_WORLD.gather(msg)\n"
+            "if msgs:\n    print('\\n'.join('ERR ' + m for m in msgs))\n")
     r = _run(["-c", code], 2, mpi)
     lines = [ln for ln in r.stdout.splitlines() if ln.startswith("ERR")]
     print("\n".join(lines))
