@@ -319,7 +319,9 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run a built-in scene or a scene file",
                          description="Run a scene: a built-in NAME (see `mlsrk scenes`) or a "
                                      "SCENE.toml file. Writes OUT/NAME.vtkhdf (results), "
-                                     "OUT/NAME.checkpoint.h5, a preview movie and a picture.")
+                                     "OUT/NAME.checkpoint.h5, a preview movie and a picture. "
+                                     "Under `mpiexec -n P` (pip install 'mlsrk[mpi]') one run "
+                                     "is split over the P processes (docs/distributed.md).")
     run.add_argument("scene", nargs="?", default="default",
                      help="built-in scene name or path to a .toml scene file (default: default)")
     run.add_argument("--resolution", type=_positive(float), default=1.0,
