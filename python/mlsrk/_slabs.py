@@ -53,6 +53,56 @@ class Slabs:
             cuts[0], cuts[-1] = -np.inf, np.inf
         return Slabs(axis, cuts, lo, hi, periodic)
 
+    @staticmethod
+    def best(comm, x: np.ndarray, lo, hi, periodic, depth: float, current: int | None = None) -> "Slabs":
+        """The slabs, along the axis whose count-quantile cuts leave the fewest particles
+        within `depth` of a cut (the halo; estimated from the same histograms, one
+        allreduce for all axes). The current axis is kept unless another's halo is 10 %
+        smaller, so that the axis does not flip back and forth."""
+        from mpi4py import MPI
+
+        d, size = x.shape[1], comm.Get_size()
+        ext = np.concatenate([np.min(x, axis=0, initial=np.inf), -np.max(x, axis=0, initial=-np.inf)])
+        comm.Allreduce(MPI.IN_PLACE, ext, op=MPI.MIN)
+        ranges = []
+        for k in range(d):
+            if periodic[k]:
+                ranges.append((float(lo[k]), float(hi[k])))
+            else:
+                a, b = float(ext[k]), float(-ext[d + k])
+                if not a <= b:
+                    a, b = 0.0, 1.0
+                pad = 1e-9 * max(abs(a), abs(b), 1.0)
+                ranges.append((a - pad, b + pad))
+        hist = np.stack([np.histogram(x[:, k], bins=BINS, range=ranges[k])[0] for k in range(d)])
+        hist = hist.astype(np.int64)
+        comm.Allreduce(MPI.IN_PLACE, hist, op=MPI.SUM)
+        best, halos = None, []
+        for k in range(d):
+            a, b = ranges[k]
+            edges = np.linspace(a, b, BINS + 1)
+            cum = np.concatenate([[0], np.cumsum(hist[k])])
+            total = cum[-1]
+            targets = total * np.arange(1, size) / size
+            inner = np.interp(targets, cum, edges) if total else np.linspace(a, b, size + 1)[1:-1]
+            cuts = np.concatenate([[a], inner, [b]])
+            seams = list(inner) + ([a] if periodic[k] else [])
+            halo = sum(np.interp(c + depth, edges, cum) - np.interp(c - depth, edges, cum)
+                       for c in seams)
+            if periodic[k]:  # the seam at lo also sees the particles just below hi
+                halo += cum[-1] - np.interp(b - depth, edges, cum)
+            if not periodic[k]:
+                cuts[0], cuts[-1] = -np.inf, np.inf
+            halos.append(halo)
+            slabs = Slabs(k, cuts, a, b, bool(periodic[k]))
+            if best is None or halo < halos[best.axis]:
+                best = slabs
+            if k == current:
+                kept = slabs
+        if current is not None and halos[current] <= 1.1 * halos[best.axis]:
+            return kept
+        return best
+
     def owner(self, x: np.ndarray) -> np.ndarray:
         """The slab (rank) holding each position (n, d)."""
         c = x[:, self.axis]

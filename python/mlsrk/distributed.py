@@ -181,20 +181,11 @@ class DistributedSolver:
             s.set_walls(*self._walls)
         return s
 
-    def _axis(self, x) -> int:
-        """The slab axis: the particles' longest extent, non-periodic axes first."""
-        from mpi4py import MPI
-        ext = np.concatenate([np.max(x, axis=0, initial=-np.inf), -np.min(x, axis=0, initial=np.inf)])
-        self._comm.Allreduce(MPI.IN_PLACE, ext, op=MPI.MAX)
-        d = x.shape[1]
-        ext = ext[:d] + ext[d:]
-        order = sorted(range(len(ext)), key=lambda k: (self._periodic[k], -ext[k]))
-        return order[0]
-
     def _balance(self, x):
-        axis = self._slabs.axis if self._slabs is not None else self._axis(x)
-        self._slabs = Slabs.balanced(self._comm, x[:, axis], axis, self._lo[axis], self._hi[axis],
-                                     self._periodic[axis])
+        """Recuts the slabs by particle count, along the axis with the smallest halo."""
+        current = self._slabs.axis if self._slabs is not None else None
+        self._slabs = Slabs.best(self._comm, x, self._lo, self._hi, self._periodic,
+                                 halo_depth(self._params), current)
 
     def _scatter(self):
         """Loads this process's particles of the full state (every process holds it) into
