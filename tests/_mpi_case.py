@@ -22,14 +22,19 @@ def main(argv):
         comm = MPI.COMM_WORLD
         rest = rest[1:]
     scene = scenes.load(name)
-    for item in rest:  # solver keys, or domain.KEY (walls, wall_friction)
+    threads = 1
+    for item in rest:  # solver keys, domain.KEY (walls, wall_friction), or threads
         key, value = item.split("=")
-        if key.startswith("domain."):
+        if key == "threads":
+            threads = int(value)
+        elif key.startswith("domain."):
             key = key[len("domain."):]
             scene.domain[key] = value if key == "walls" else float(value)
         else:
             scene.solver[key] = float(value)
-    sim = scene.build(resolution=resolution, threads=1, comm=comm)
+    sim = scene.build(resolution=resolution, threads=threads, comm=comm)
+    if threads > 1:
+        mlsrk._core.set_parallel_thresholds(1, 1)  # thread every loop, even at this size
     if until == "diverge":
         dt = 50 * sim.stable_dt()
         try:

@@ -115,6 +115,19 @@ def test_processes_give_the_single_process_answer(mpi, tmp_path_factory, scene, 
                        atol=1e-9 * np.abs(ref["pressure"]).max())
 
 
+def test_threads_inside_each_process(mpi, tmp_path_factory):
+    """2 processes of 2 OpenMP threads each (every loop threaded) give the one-process,
+    one-thread answer to round-off: the global sums run outside the parallel loops."""
+    tmp = str(tmp_path_factory.getbasetemp())
+    ref = _reference(tmp, "dam_break_2d", 1.0, 0.028, ())
+    out = os.path.join(tmp, "threads.npz")
+    _run([CASE, "dam_break_2d", "1.0", "0.028", out, "mpi", "threads=2"], 2, mpi)
+    got = dict(np.load(out))
+    dx = np.abs(got["positions"] - ref["positions"]).max() / np.ptp(ref["positions"], axis=0).max()
+    print(f"2 processes x 2 threads: max |dx| / extent = {dx:.2e}")
+    assert int(got["steps"]) == int(ref["steps"]) and dx <= TOL
+
+
 def _last_frame(path):
     import mlsrk
     res = mlsrk.read_results(path)
