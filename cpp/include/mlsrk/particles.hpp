@@ -3,6 +3,7 @@
 // pass streams only the fields it reads and Python sees every field as a NumPy view.
 // Matrices are Eigen column-major: F[i](r, c) sits at r + Dim·c inside particle i's block.
 #include <algorithm>
+#include <type_traits>
 #include <vector>
 
 #include "mlsrk/parallel.hpp"
@@ -51,6 +52,13 @@ struct ParticleData {
     material.push_back(mat);
   }
 
+  // n particles: rows past the old size are value-initialized (a distributed run's driver
+  // then writes every field, python/mlsrk/distributed.py).
+  void resize(Index n);
+  // Keeps the rows `rows` in that order (new[k] = old[rows[k]]) and drops the others: a
+  // distributed run's driver drops its halo and the particles that left its slab.
+  void select(const std::vector<Index>& rows);
+
   // Applies new[k] = old[order[k]] to every field, writing back into the same buffers so
   // that NumPy views stay valid.
   void permute(const std::vector<Index>& order);
@@ -87,6 +95,32 @@ void for_each_field(P& p, F&& f) {
   f(ParticleFieldInfo{"mixing_J", "", S::Scalar, "1", "det F_r = ρ⁰_rest/ρ_rest(c), mixing volume ratio (1 unmixed)"}, p.Jr);
   f(ParticleFieldInfo{"concentrations", "concentration", S::Phases, "1", "phase fractions c (Σ c = 1; e_0 when unmixed)", true, mixture}, p.c);
   f(ParticleFieldInfo{"density_reference", "", S::Scalar, "1", "number-density reference ref of a fluid particle (0: set at the next step; number_density.hpp)"}, p.nd_ref);
+}
+
+template <int Dim>
+void ParticleData<Dim>::resize(Index n) {
+  for_each_field(*this, [&](const ParticleFieldInfo&, auto& v) { v.resize(static_cast<size_t>(n)); });
+}
+
+template <int Dim>
+void ParticleData<Dim>::select(const std::vector<Index>& rows) {
+  // In place when every row comes from at or after its new place (rows[k] ≥ k: a truncation,
+  // or holes filled from the tail): row rows[k] is then read before anything overwrites it,
+  // and the copy costs only the moved rows.
+  bool in_place = true;
+  for (size_t k = 0; k < rows.size() && in_place; ++k) in_place = rows[k] >= static_cast<Index>(k);
+  for_each_field(*this, [&](const ParticleFieldInfo&, auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    if (in_place) {
+      for (size_t k = 0; k < rows.size(); ++k)
+        if (rows[k] != static_cast<Index>(k)) v[k] = v[rows[k]];
+      v.resize(rows.size());
+      return;
+    }
+    std::vector<T> out(rows.size());
+    for (size_t k = 0; k < rows.size(); ++k) out[k] = v[rows[k]];
+    v.swap(out);
+  });
 }
 
 template <int Dim>
