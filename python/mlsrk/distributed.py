@@ -194,6 +194,10 @@ class DistributedSolver:
             raise NotImplementedError("the phase field does not run over MPI processes (its "
                                       "spectrum estimate and sub-steps are global); run it on "
                                       "one process")
+        if self._params.time_integration == "implicit":
+            raise NotImplementedError("time_integration='implicit' does not run over MPI "
+                                      "processes (its linear solve is global, the thick halo "
+                                      "covers local passes only); run it on one process")
         if self._local is None:
             self._local = self._make_local()
             self._layout = RowLayout(self._global)
