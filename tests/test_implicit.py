@@ -10,8 +10,17 @@ import os
 import numpy as np
 import pytest
 
+import importlib.util
+import pathlib
+
 import mlsrk
 from mlsrk import _core
+
+# the tumbling body of benchmarks/conservation.py
+_spec = importlib.util.spec_from_file_location(
+    "conservation", pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "conservation.py")
+conservation = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(conservation)
 
 G = 9.81
 
@@ -55,24 +64,8 @@ def test_operator_is_the_linearized_pair_force():
     assert 1.0 < ratio < 1.08  # an overestimate: the omitted transverse stiffness is negative
 
 
-def tumbling(dim, steps, **kw):
-    rubber = mlsrk.NeoHookean(density=1000.0, youngs_modulus=1e5, poisson_ratio=0.3)
-    sim = mlsrk.Simulation(dim=dim, spacing=0.01, gravity=[0.0] * dim, walls=None, threads=1,
-                           time_integration="implicit", **kw)
-    sim.add(mlsrk.Box((0.0,) * dim, (0.1,) + (0.06,) * (dim - 1)), rubber, jitter=0.2, seed=3)
-    r = sim.positions - sim.positions.mean(axis=0)
-    if dim == 2:
-        v = np.stack([-5.0 * r[:, 1] + 0.3, 5.0 * r[:, 0] + 0.1], axis=1)
-    else:
-        v = np.cross(np.array([1.0, 2.0, 5.0]), r) + np.array([0.3, 0.1, 0.0])
-    sim.velocities[:] = v
-    P0, L0 = sim.momentum(), np.atleast_1d(sim.angular_momentum(origin=np.zeros(dim)))
-    scale = float((sim.masses[:, None] * np.abs(sim.velocities)).sum())
-    for _ in range(steps):
-        sim.step()
-    dP = float(np.abs(sim.momentum() - P0).max() / scale)
-    dL = float(np.abs(np.atleast_1d(sim.angular_momentum(origin=np.zeros(dim))) - L0).max() / np.abs(L0).max())
-    return dP, dL, sim
+def tumbling(dim, steps):
+    return conservation.tumbling_body(dim, steps, time_integration="implicit")
 
 
 @pytest.mark.parametrize("dim,steps", [(2, 100), (3, 30)])
