@@ -216,15 +216,7 @@ void Solver<Dim>::implicit_pass(double dt) {
 #pragma omp parallel for schedule(static) if (parallel)
     for (Index i = 0; i < n; ++i) y[i] = update_mass(i) * x[i] - dt * stiff_out_[i];
   };
-  // Warm start: the last step's δ scaled by Δt (δ is a velocity change of order Δt times
-  // the stiff acceleration), when it belongs to the step before this one and the same
-  // particles (reordering permutes it along, neighbor_pass). On the 2D dam break it
-  // took the CG iterations from 29 to 25 per step.
-  const bool warm = implicit_prev_step_ == steps_ - 1 && static_cast<Index>(implicit_prev_.size()) == n;
   implicit_delta_.assign(static_cast<size_t>(n), Vec<Dim>::Zero());
-  if (warm)
-    for (Index i = 0; i < n; ++i)
-      if (!p_.kinematic[i]) implicit_delta_[i] = dt * implicit_prev_[i];
   double residual = 0.0;
   const Index its = conjugate_gradient<Dim>(apply, implicit_inv_diag_, implicit_rhs_, implicit_delta_,
                                             params_.implicit_tolerance, params_.implicit_max_iterations,
@@ -248,9 +240,6 @@ void Solver<Dim>::implicit_pass(double dt) {
   }
   implicit_stats_.max_residual = std::max(implicit_stats_.max_residual, residual);
   if (params_.conservative) conserve_implicit_momentum();
-  implicit_prev_.resize(static_cast<size_t>(n));
-  for (Index i = 0; i < n; ++i) implicit_prev_[i] = implicit_delta_[i] / dt;
-  implicit_prev_step_ = steps_;
 #pragma omp parallel for schedule(static) if (parallel)
   for (Index i = 0; i < n; ++i) {
     if (p_.kinematic[i]) continue;

@@ -261,12 +261,6 @@ void Solver<Dim>::neighbor_pass() {
   if (params_.reorder_interval > 0 && steps_ % params_.reorder_interval == 0 && !partition_.active()) {
     grid_.build(p_.x.data(), n, 0.5 * support, domain_);
     p_.permute(grid_.order());
-    // the implicit step's warm start follows its particles (implicit_step.cpp)
-    if (static_cast<Index>(implicit_prev_.size()) == n) {
-      std::vector<Vec<Dim>> moved(implicit_prev_.size());
-      for (Index k = 0; k < n; ++k) moved[k] = implicit_prev_[grid_.order()[k]];
-      implicit_prev_.swap(moved);
-    }
   }
   ghosts_.build(p_.x, colliders_, walls_, domain_, support);
   const Index total = n + ghosts_.size();

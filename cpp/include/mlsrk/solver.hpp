@@ -220,10 +220,6 @@ class Solver {
   std::vector<Mat<Dim>> wtau_;
   std::vector<double> wgnd_, implicit_inv_diag_;
   ImplicitStats implicit_stats_;
-  // The last implicit step's δ per unit Δt and the step it belongs to: the next solve's
-  // initial guess (implicit_step.cpp).
-  std::vector<Vec<Dim>> implicit_prev_;
-  Index implicit_prev_step_ = -1;
   PhaseFieldParams phase_params_;
   PhaseField<Dim> phase_;
   Partition partition_;
