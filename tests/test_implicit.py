@@ -83,8 +83,9 @@ def test_momentum_kept_by_implicit_steps(dim, steps):
 
 def test_resting_column_holds_still_at_large_steps():
     """A hydrostatic 2D water column (H = 0.4 m, H/Δx = 20, c = 10 √(2gH)) for 4 s with
-    steps of 0.01 s, 14 explicit limits: measured 2.5e-7 √(gH) at 4 s (9.5e-5 Δx moved,
-    4.3e-7 after 8 s), the pressure 0.49 % off ρ g (H − y)."""
+    steps bound by the pressure's release speed √(2p/ρ) (2.9e-3 s, 10 explicit limits):
+    measured 1.5e-7 √(gH) at 4 s (8.3e-5 Δx moved), the pressure 0.49 % off ρ g (H − y).
+    At steps of 0.01 s (14 limits, before that bound) it held at 4.3e-7 over 8 s."""
     H, cells = 0.4, 20
     dx = H / cells
     c = 10 * np.sqrt(2 * G * H)
@@ -94,7 +95,7 @@ def test_resting_column_holds_still_at_large_steps():
     sim.add(mlsrk.Box((0, 0), (H / 2, H)), water)
     sim.set_hydrostatic()
     explicit_dt = 0.4 * dx / c
-    assert sim.stable_dt() > 10 * explicit_dt
+    assert sim.stable_dt() > 9 * explicit_dt
     x0 = sim.positions[np.argsort(sim.ids)].copy()
     sim.advance(4.0)
     speed = float(np.linalg.norm(sim.velocities, axis=1).max() / np.sqrt(G * H))
@@ -103,7 +104,7 @@ def test_resting_column_holds_still_at_large_steps():
     ref = 1000.0 * G * (h.max() + 0.5 * dx - h)
     p_err = float(np.linalg.norm(sim.pressure - ref) / np.linalg.norm(ref))
     print(f"{sim.steps} steps: speed {speed:.2e} sqrt(gH), moved {moved:.2e} dx, pressure {p_err:.4f}")
-    assert sim.steps < 450
+    assert sim.steps < 1400  # explicit: 13 900
     assert speed < 1e-6
     assert moved < 2e-4
     assert p_err < 0.0055
@@ -122,6 +123,7 @@ def test_step_bound_by_motion_not_by_sound_or_viscosity():
         sim.velocities[:, 0] = 1.0
     nu = 50.0 / 1500.0
     assert exp.stable_dt() == pytest.approx(min(0.4 * dx / 31.0, 0.5 * dx * dx / (4 * nu)))
+    # no pressure here (J = 1): the release speed √(2p/ρ) is 0
     assert imp.stable_dt() == pytest.approx(min(0.4 * dx / 1.0, 0.25 * np.sqrt(dx / G)))
 
 

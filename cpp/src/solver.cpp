@@ -184,8 +184,22 @@ double Solver<Dim>::stable_dt() const {
   double dt = params_.dt_max;
   if (params_.implicit) {
     // Pressure, viscosity and elastic stress are implicit (implicit_step.hpp): only the
-    // motion bounds the step.
-    if (u_max > 0.0) dt = std::min(dt, params_.cfl * h / u_max);
+    // motion bounds the step, including the motion the fluid pressure can release,
+    // √(2p/ρ) (Bernoulli). Without it the first steps of a hydrostatic dam break (bound by
+    // gravity alone, 45 sound CFL limits at 40 cells) shot its toe out at 3.8 m/s by
+    // step 4 and ran away at step 6.
+    double release = 0.0;
+#pragma omp parallel for reduction(max : release) schedule(static) if (parallel_items(n))
+    for (Index i = 0; i < n; ++i) {
+      const MaterialParams& m = materials_[p_.material[i]];
+      if (m.kind != MaterialKind::Fluid || m.phases > 0) continue;
+      const double p = fluid_pressure<Dim>(m, p_.F[i].determinant());
+      if (p > 0.0) release = std::max(release, std::sqrt(2.0 * p / m.density));
+    }
+    // The larger of the two, not their sum: with the sum the 2D dam break took 2.8× fewer
+    // steps than explicit instead of 5×.
+    const double speed = std::max(u_max, release);
+    if (speed > 0.0) dt = std::min(dt, params_.cfl * h / speed);
     // Plasticity is not implicit: the return mapping follows a step solved with the
     // elastic tangent, and at larger steps that step is an elastic body's (a 2:1 sand
     // column at Δt = 0.01 s ran out 0.32 L0 against 1.93 explicit; a plastic tangent of
