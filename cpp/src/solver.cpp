@@ -196,8 +196,8 @@ double Solver<Dim>::stable_dt() const {
       const double p = fluid_pressure<Dim>(m, p_.F[i].determinant());
       if (p > 0.0) release = std::max(release, std::sqrt(2.0 * p / m.density));
     }
-    // The larger of the two, not their sum: with the sum the 2D dam break took 2.8× fewer
-    // steps than explicit instead of 5×.
+    // The larger of the two, not their sum: the 2D dam break took 3.4× fewer steps than
+    // explicit with the larger, 2.8× with the sum.
     const double speed = std::max(u_max, release);
     if (speed > 0.0) dt = std::min(dt, params_.cfl * h / speed);
     // Plasticity is not implicit: the return mapping follows a step solved with the
