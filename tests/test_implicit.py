@@ -82,10 +82,10 @@ def test_momentum_kept_by_implicit_steps(dim, steps):
 
 
 def test_resting_column_holds_still_at_large_steps():
-    """A hydrostatic 2D water column (H = 0.4 m, H/Δx = 20, c = 10 √(2gH)) for 4 s with
-    steps bound by the pressure's release speed √(2p/ρ) (2.9e-3 s, 10 explicit limits):
-    measured 1.5e-7 √(gH) at 4 s (8.3e-5 Δx moved), the pressure 0.49 % off ρ g (H − y).
-    At steps of 0.01 s (14 limits, before that bound) it held at 4.3e-7 over 8 s."""
+    """A hydrostatic 2D water column (H = 0.4 m, H/Δx = 20, c = 10 √(2gH)) for 4 s: the
+    steps grow from the explicit limit to dt_max (0.01 s, 35 explicit limits) by step 100.
+    Measured 5.6e-6 √(gH) at 4 s (1.35e-4 Δx moved), the pressure 0.49 % off ρ g (H − y);
+    6.5e-6 and 1.1e-4 Δx at 20 s (not growing)."""
     H, cells = 0.4, 20
     dx = H / cells
     c = 10 * np.sqrt(2 * G * H)
@@ -95,7 +95,7 @@ def test_resting_column_holds_still_at_large_steps():
     sim.add(mlsrk.Box((0, 0), (H / 2, H)), water)
     sim.set_hydrostatic()
     explicit_dt = 0.4 * dx / c
-    assert sim.stable_dt() > 9 * explicit_dt
+    assert sim.stable_dt() == pytest.approx(explicit_dt)
     x0 = sim.positions[np.argsort(sim.ids)].copy()
     sim.advance(4.0)
     speed = float(np.linalg.norm(sim.velocities, axis=1).max() / np.sqrt(G * H))
@@ -104,15 +104,17 @@ def test_resting_column_holds_still_at_large_steps():
     ref = 1000.0 * G * (h.max() + 0.5 * dx - h)
     p_err = float(np.linalg.norm(sim.pressure - ref) / np.linalg.norm(ref))
     print(f"{sim.steps} steps: speed {speed:.2e} sqrt(gH), moved {moved:.2e} dx, pressure {p_err:.4f}")
-    assert sim.steps < 1400  # explicit: 13 900
-    assert speed < 1e-6
+    assert sim.steps < 450  # explicit: 13 900
+    assert sim.stable_dt() > 30 * explicit_dt
+    assert speed < 1e-5
     assert moved < 2e-4
     assert p_err < 0.0055
 
 
-def test_step_bound_by_motion_not_by_sound_or_viscosity():
-    """A viscous, stiff fluid at rest and moving: the implicit step is cfl Δx/|u| (and the
-    gravity bound), not cfl Δx/(c + |u|) or Δx²/(4dν)."""
+def test_step_grows_from_the_explicit_limit_to_the_motion_bound():
+    """A viscous, stiff fluid moving at 1 m/s: the first implicit step is the explicit
+    acoustic limit cfl Δx/(c + |u|) (not bound by Δx²/(4dν)), each next one at most 1.1×
+    the last, until the motion bounds it: cfl Δx/|u| and the gravity bound."""
     dx = 0.005
     syrup = mlsrk.Fluid(density=1500.0, bulk_modulus=1500.0 * 30.0 ** 2, viscosity=50.0)
     kw = dict(dim=2, spacing=dx, domain=((0, 0), (0.5, 0.25)), threads=1)
@@ -123,8 +125,40 @@ def test_step_bound_by_motion_not_by_sound_or_viscosity():
         sim.velocities[:, 0] = 1.0
     nu = 50.0 / 1500.0
     assert exp.stable_dt() == pytest.approx(min(0.4 * dx / 31.0, 0.5 * dx * dx / (4 * nu)))
-    # no pressure here (J = 1): the release speed √(2p/ρ) is 0
-    assert imp.stable_dt() == pytest.approx(min(0.4 * dx / 1.0, 0.25 * np.sqrt(dx / G)))
+    assert imp.stable_dt() == pytest.approx(0.4 * dx / 31.0)
+    dts = []
+    for _ in range(40):
+        imp.step()
+        dts.append(imp.last_dt)
+    growth = np.array(dts[1:]) / np.array(dts[:-1])
+    assert growth.max() <= 1.1 * (1 + 1e-12)
+    assert growth[:10].min() == pytest.approx(1.1)  # it does grow while nothing else binds
+    u = float(np.linalg.norm(imp.velocities, axis=1).max())
+    assert imp.stable_dt() == pytest.approx(min(0.4 * dx / u, 0.25 * np.sqrt(dx / G)))
+
+
+def test_step_bound_survives_a_checkpoint(tmp_path):
+    """The step grows from the last one's bound, which a checkpoint keeps: a resumed run
+    takes the same steps as one never stopped."""
+    def build():
+        water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * 20.0 ** 2)
+        sim = mlsrk.Simulation(dim=2, spacing=0.02, domain=((0, 0), (0.6, 0.4)), threads=1,
+                               time_integration="implicit")
+        sim.add(mlsrk.Box((0, 0), (0.2, 0.2)), water)
+        sim.set_hydrostatic()
+        return sim
+    a = build()
+    a.advance(0.01)
+    a.save_checkpoint(tmp_path / "c.h5")
+    saved_dt = a.stable_dt()
+    assert saved_dt > 1.2 * 0.4 * 0.02 / 20.0  # grown past the explicit limit
+    a.advance(0.05)
+    b = build()
+    b.load_checkpoint(tmp_path / "c.h5")
+    assert b.stable_dt() == saved_dt
+    b.advance(0.05)
+    assert b.steps == a.steps
+    np.testing.assert_array_equal(b.positions, a.positions)
 
 
 def test_non_convergence_stops_the_run_naming_the_step():

@@ -13,7 +13,7 @@
 namespace mlsrk {
 
 template <int Dim>
-void Solver<Dim>::stiff_coefficients(double dt) {
+void Solver<Dim>::stiff_coefficients(double dt, double theta) {
   const Index n = p_.size(), total = n + ghosts_.size();
   wstiff_a_.resize(static_cast<size_t>(total));
   wstiff_b_.resize(static_cast<size_t>(total));
@@ -53,7 +53,7 @@ void Solver<Dim>::stiff_coefficients(double dt) {
       // (Gauss–Newton Hessian of the number-density energy: δP = s λ_t δS/S).
       const double s = params_.number_density ? nd_share_[i] : 0.0;
       lambda = (1.0 - s) * stiffness;
-      if (s > 0.0) wnd_beta_[i] = s * stiffness * p_.V[i] * p_.V[i] * nd_scale / nd_sum_[i];
+      if (s > 0.0) wnd_beta_[i] = theta * s * stiffness * p_.V[i] * p_.V[i] * nd_scale / nd_sum_[i];
     } else if (par.kind == MaterialKind::Snow) {
       const double h = snow_hardening(par, p_.Jp[i]);
       lambda = h * par.lambda;
@@ -64,8 +64,8 @@ void Solver<Dim>::stiff_coefficients(double dt) {
     }
     // τ = V [(Δt λ_t + ζ − 2μ_v/d) tr L I + (Δt μ_t + μ_v)(L + Lᵀ)]: the elastic increment
     // over the step and the viscous stress of material.hpp's cauchy_stress.
-    wstiff_a_[i] = dt * lambda + par.bulk_viscosity - 2.0 * par.viscosity / Dim;
-    wstiff_b_[i] = dt * mu + par.viscosity;
+    wstiff_a_[i] = theta * dt * lambda + par.bulk_viscosity - 2.0 * par.viscosity / Dim;
+    wstiff_b_[i] = theta * dt * mu + par.viscosity;
   }
   for (Index k = n; k < total; ++k) {
     const Index src = ghosts_.source[k - n];
@@ -97,7 +97,7 @@ void Solver<Dim>::stiff_coefficients(double dt) {
       const double c = (fi && fj ? wpair_[i] * Vi2 + wpair_[j] * Vj2 : (fi ? wpair_[i] : wpair_[j]) * (Vi2 + Vj2)) * scale;
       const double q = d.norm() * inv_a, t = 1.0 - 0.5 * q;
       const double w2 = 5.0 * inv_a * inv_a * t * t * (2.0 * q - 1.0);  // W''(r), Wendland C2
-      if (c > 0.0 && w2 > 0.0 && dwr != 0.0) nd_spring_[s] = dt * c * w2 / (dwr * dwr * d.squaredNorm());
+      if (c > 0.0 && w2 > 0.0 && dwr != 0.0) nd_spring_[s] = theta * dt * c * w2 / (dwr * dwr * d.squaredNorm());
     }
   }
 }
@@ -180,7 +180,7 @@ void Solver<Dim>::implicit_pass(double dt) {
   PassTimer timer(timings_[kImplicit]);
   const Index n = p_.size(), total = n + ghosts_.size();
   const bool parallel = parallel_items(n);
-  stiff_coefficients(dt);
+  stiff_coefficients(dt, kImplicitTheta);
   // Jacobi preconditioner: the diagonal of M − Δt ∂F/∂u, averaged over the d components.
   implicit_inv_diag_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static) if (parallel_rows(n))
@@ -256,7 +256,7 @@ std::vector<Vec<Dim>> Solver<Dim>::linearized_force(const std::vector<Vec<Dim>>&
   stress_pass();
   const std::vector<Vec<Dim>> saved = p_.u;
   p_.u = u;  // the active set of stiff_coefficients is read from the velocities
-  stiff_coefficients(dt);
+  stiff_coefficients(dt, 1.0);  // the whole linearization (θ = 1)
   p_.u = saved;
   const Index n = p_.size(), total = n + ghosts_.size();
   for (Index k = n; k < total; ++k) wvel_[k] = ghosts_.velocity_change(k - n, u[ghosts_.source[k - n]]);
@@ -272,8 +272,8 @@ template void Solver<2>::conserve_implicit_momentum();
 template void Solver<3>::conserve_implicit_momentum();
 template void Solver<2>::implicit_pass(double);
 template void Solver<3>::implicit_pass(double);
-template void Solver<2>::stiff_coefficients(double);
-template void Solver<3>::stiff_coefficients(double);
+template void Solver<2>::stiff_coefficients(double, double);
+template void Solver<3>::stiff_coefficients(double, double);
 template void Solver<2>::stiff_force(const std::vector<Vec<2>>&, double, std::vector<Vec<2>>&);
 template void Solver<3>::stiff_force(const std::vector<Vec<3>>&, double, std::vector<Vec<3>>&);
 

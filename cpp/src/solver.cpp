@@ -183,23 +183,14 @@ double Solver<Dim>::stable_dt() const {
   const double h = params_.spacing;
   double dt = params_.dt_max;
   if (params_.implicit) {
-    // Pressure, viscosity and elastic stress are implicit (implicit_step.hpp): only the
-    // motion bounds the step, including the motion the fluid pressure can release,
-    // √(2p/ρ) (Bernoulli). Without it the first steps of a hydrostatic dam break (bound by
-    // gravity alone, 45 sound CFL limits at 40 cells) shot its toe out at 3.8 m/s by
-    // step 4 and ran away at step 6.
-    double release = 0.0;
-#pragma omp parallel for reduction(max : release) schedule(static) if (parallel_items(n))
-    for (Index i = 0; i < n; ++i) {
-      const MaterialParams& m = materials_[p_.material[i]];
-      if (m.kind != MaterialKind::Fluid || m.phases > 0) continue;
-      const double p = fluid_pressure<Dim>(m, p_.F[i].determinant());
-      if (p > 0.0) release = std::max(release, std::sqrt(2.0 * p / m.density));
-    }
-    // The larger of the two, not their sum: the 2D dam break took 3.4× fewer steps than
-    // explicit with the larger, 2.8× with the sum.
-    const double speed = std::max(u_max, release);
-    if (speed > 0.0) dt = std::min(dt, params_.cfl * h / speed);
+    // Pressure, viscosity and elastic stress are implicit (implicit_step.hpp): the motion
+    // bounds the step, and the step grows from the explicit limit by at most
+    // kImplicitStepGrowth per step (docs/design.md §11.3), so that the flow's velocities
+    // build up before the step is long.
+    const double ramp = step_bound_ > 0.0 ? kImplicitStepGrowth * step_bound_
+                                          : params_.cfl * h / (c_max + u_max);
+    dt = std::min(dt, ramp);
+    if (u_max > 0.0) dt = std::min(dt, params_.cfl * h / u_max);
     // Plasticity is not implicit: the return mapping follows a step solved with the
     // elastic tangent, and at larger steps that step is an elastic body's (a 2:1 sand
     // column at Δt = 0.01 s ran out 0.32 L0 against 1.93 explicit; a plastic tangent of
@@ -221,6 +212,12 @@ double Solver<Dim>::step(double dt) {
     dt = stable_dt();
     check_dt(dt);
   }
+  return take_step(dt, dt);
+}
+
+template <int Dim>
+double Solver<Dim>::take_step(double dt, double bound) {
+  step_bound_ = bound;
   neighbor_pass();
   volume_pass();
   correction_pass();
@@ -248,8 +245,9 @@ Index Solver<Dim>::advance(double until) {
   while (time_ < until * (1.0 - 1e-12) - 1e-15) {
     double dt = stable_dt();
     check_dt(dt);
+    const double bound = dt;
     if (time_ + dt * (1.0 + 1e-9) >= until) dt = until - time_;
-    step(dt);
+    take_step(dt, bound);
     ++taken;
   }
   // The loop stops within round-off of `until`: land on it, so that a caller's

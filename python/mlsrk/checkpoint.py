@@ -7,7 +7,8 @@ it makes a resumed run bit-identical at the same thread count), the time, the st
 (it schedules storage reordering) and the colliders' positions. Layout::
 
     /                attrs format="mlsrk-checkpoint", format_version, dim, time, steps,
-                     num_particles, mlsrk_version, plus the caller's `meta` (JSON)
+                     num_particles, mlsrk_version, phase_field_laplacian_radius,
+                     step_bound (implicit steps grow from it), plus the caller's `meta` (JSON)
     /particles/NAME  one dataset per field of STATE_FIELDS
     /colliders/center   (colliders, dim)
 
@@ -80,6 +81,8 @@ def save_checkpoint(sim, path, meta: dict | None = None) -> str:
         f.attrs["meta"] = np.bytes_(meta_json)  # in the checksummed object header
         # The phase field's stability estimate decides its substeps: part of the state.
         f.attrs["phase_field_laplacian_radius"] = np.float64(state["phase_field_laplacian_radius"])
+        # Implicit steps grow from the last step's bound (docs/design.md §11.3).
+        f.attrs["step_bound"] = np.float64(state["step_bound"])
         g = f.create_group("particles")
         for name in STATE_FIELDS:
             g.create_dataset(name, data=arrays[name], fletcher32=arrays[name].size > 0)
@@ -159,11 +162,13 @@ def load_checkpoint(sim, path) -> dict:
                 data[name] = g[name][()]
             centers = f["colliders/center"][()]
             radius = float(f.attrs.get("phase_field_laplacian_radius", 0.0))
+            bound = float(f.attrs.get("step_bound", 0.0))
     except CheckpointError:
         raise
     except (OSError, RuntimeError, KeyError, ValueError, TypeError) as e:
         raise CheckpointError(f"{path}: damaged checkpoint ({type(e).__name__}: {e})") from None
     state = {"time": a["time"], "steps": a["steps"], "phase_field_laplacian_radius": radius,
+             "step_bound": bound,
              "particles": data, "collider_centers": centers}
     # set_state checks shapes and dtypes, then the values (what the core must never see)
     # before changing anything.

@@ -863,7 +863,7 @@ class Simulation:
     def state(self) -> dict:
         """A copy of the whole evolving state (what a checkpoint holds; the scene
         description is rebuilt from the scene): time, steps, the phase field's stability
-        estimate, every state field of the core's table in storage order (mlsrk.fields;
+        estimate, the bound of the last step (implicit steps grow from it), every state field of the core's table in storage order (mlsrk.fields;
         the order decides summation order, so keeping it makes a restart bit-identical at
         the same thread count) and the colliders' centres."""
         s = self._solver
@@ -871,6 +871,7 @@ class Simulation:
         return {
             "time": float(s.time), "steps": int(s.steps),
             "phase_field_laplacian_radius": float(s.phase_field_laplacian_radius),
+            "step_bound": float(s.step_bound),
             "particles": {name: np.array(getattr(s, name)) for name in _fields.STATE_FIELDS},
             "collider_centers": np.array([np.asarray(s.collider(k).center) for k in range(n_col)],
                                          dtype=np.float64).reshape(n_col, self.dim),
@@ -897,8 +898,12 @@ class Simulation:
             raise ValueError(f"state has {len(centers)} colliders of shape {centers.shape}, the "
                              f"simulation {len(self._colliders)}")
         t, radius = float(state["time"]), float(state["phase_field_laplacian_radius"])
-        if not math.isfinite(t) or not math.isfinite(radius):
-            raise ValueError(f"state: time {t!r}, phase_field_laplacian_radius {radius!r}")
+        # A state saved before it existed has none: the implicit steps then start again
+        # from the explicit limit.
+        bound = float(state.get("step_bound", 0.0))
+        if not math.isfinite(t) or not math.isfinite(radius) or not (math.isfinite(bound) and bound >= 0):
+            raise ValueError(f"state: time {t!r}, phase_field_laplacian_radius {radius!r}, "
+                             f"step_bound {bound!r} (finite, step_bound >= 0)")
         if check is not None:
             check(parts)
         for name in _fields.STATE_FIELDS:
@@ -911,6 +916,7 @@ class Simulation:
         s.set_steps(int(state["steps"]))
         self._sync_phase_field()
         s.phase_field_laplacian_radius = radius
+        s.step_bound = bound
         self._scene_checked = False
 
     def save_checkpoint(self, path, meta: dict | None = None) -> str:

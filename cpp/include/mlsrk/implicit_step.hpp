@@ -32,6 +32,18 @@
 
 namespace mlsrk {
 
+// How much an implicit step may grow over the last one's bound (Solver::stable_dt): the
+// steps start at the explicit limit and reach the velocity CFL's within a few dozen steps.
+inline constexpr double kImplicitStepGrowth = 1.1;
+
+// The θ of the stiff force: the momentum update applies (1 − θ) f(σ^n) + θ f(σ^{n+1}),
+// so the operator of (1) carries θ Δt C (θ = 1 is backward Euler). Chosen by the 2D/3D
+// dam break and the plate (benchmarks/implicit_steps.py, docs/design.md §11.4): θ = 1
+// let the 3D front lag (consensus error 0.239 at 8 cells, explicit 0.097) and damped the
+// plate to 0.79 of its energy in 2.4 periods; θ = 0.6: 0.114 and 0.855; θ = 0.5 kept no
+// damping margin for the acoustic modes (0.119, 0.875).
+inline constexpr double kImplicitTheta = 0.6;
+
 // What the last solve and all solves so far took.
 struct ImplicitStats {
   Index iterations = 0;          // CG iterations of the last step

@@ -110,6 +110,10 @@ class Solver {
   // Restoring a checkpoint: the step count decides when storage is reordered.
   void set_steps(Index s) { steps_ = s; }
   double last_dt() const { return last_dt_; }
+  // The bound the last step was taken under, before advance() shortened it to land on its
+  // `until`: implicit steps grow from it (stable_dt). 0 = no step yet. Checkpointed.
+  double step_bound() const { return step_bound_; }
+  void set_step_bound(double b) { step_bound_ = b; }
   // One piece of a domain-decomposed run (partition.hpp): rows [0, owned) are its own, the
   // global sums go through the callbacks, and storage is never reordered (the driver keeps
   // the owned rows first). A default Partition is the single-process solver.
@@ -145,8 +149,9 @@ class Solver {
   void boundary_pass(double dt);
   // 3b. time_integration = "implicit": the stiff stress increment solved for (implicit_step.hpp)
   void implicit_pass(double dt);
-  void stiff_coefficients(double dt);
-  void conserve_implicit_momentum();  // the residual's net momentum removed per body  // the tangents of implicit_step.hpp per work row
+  // The tangents of implicit_step.hpp per work row, their stiff parts scaled by θ.
+  void stiff_coefficients(double dt, double theta);
+  void conserve_implicit_momentum();  // the residual's net momentum removed per body
   // F(u) of implicit_step.hpp (1) for the velocities of every work row.
   void stiff_force(const std::vector<Vec<Dim>>& wvel, double dt, std::vector<Vec<Dim>>& out);
   // 6. velocity gradient, interpolated velocity, F update; F_r from c, return mapping
@@ -162,6 +167,7 @@ class Solver {
   void shifting_velocities(double dt);  // u_s into shift_ (zero unless params_.shifting > 0)
   void check_pass();
   void check_dt(double dt) const;  // throws DivergenceError when Δt collapses
+  double take_step(double dt, double bound);  // step(dt), recording the bound it was under
   // Throws DivergenceError naming the step and up to 10 particles for which bad(i) holds
   // ("<what> diverged at step …: k particle(s) with <state>, ids … . <advice>").
   template <class Bad>
@@ -224,7 +230,7 @@ class Solver {
   PhaseField<Dim> phase_;
   Partition partition_;
 
-  double time_ = 0.0, last_dt_ = 0.0;
+  double time_ = 0.0, last_dt_ = 0.0, step_bound_ = 0.0;
   Index steps_ = 0;
   std::array<double, kPassCount> timings_{};
 };

@@ -250,6 +250,7 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def_property_readonly("steps", &S::steps)
       .def("set_steps", &S::set_steps, py::arg("steps"))
       .def_property_readonly("last_dt", &S::last_dt)
+      .def_property("step_bound", &S::step_bound, &S::set_step_bound)
       .def_property_readonly("nnz", [](const S& s) { return s.neighbors().nnz(); })
       .def_property_readonly("ghost_count", &S::ghost_count)
       .def_property_readonly("has_plastic", &S::has_plastic)
