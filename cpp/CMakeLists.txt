@@ -1,6 +1,7 @@
 # The core library: one concept per file, instantiated for 2D and 3D.
 add_library(mlsrk_core STATIC
   src/neighbor_grid.cpp
+  src/neighbor_skin.cpp
   src/correction.cpp
   src/fused_correction.cpp
   src/pair_table.cpp

@@ -90,52 +90,12 @@ void NeighborGrid<Dim>::build(const Vec<Dim>* points, Index count, double cell_s
 template <int Dim>
 void build_neighbor_list(const NeighborGrid<Dim>& grid, const Vec<Dim>* queries, Index query_count,
                          double radius, NeighborList& out) {
-  // Row length of the previous build, to size the per-thread buffers once (the solver
-  // rebuilds every step with nearly the same counts).
-  const double previous_row = out.rows() > 0 ? static_cast<double>(out.nnz()) / out.rows() : 0.0;
-  out.offsets.assign(static_cast<size_t>(query_count) + 1, 0);
   // The support is open: pairs at exactly `radius` (a lattice's second ring when a = Δx)
   // have zero weight, and round-off must not let them in.
   radius *= 1.0 - 1e-9;
-  // One pass: each thread fills the rows of its static block into a buffer of its own;
-  // the blocks are then concatenated in row order, so the result is the same for any
-  // thread count.
-  std::vector<std::vector<std::int32_t>>& blocks = out.blocks;  // kept: no page faults per build
-  std::vector<Index> block_begin, block_used;
-#pragma omp parallel if (parallel_rows(query_count))
-  {
-    int threads = 1, t = 0;
-#ifdef _OPENMP
-    threads = omp_get_num_threads();
-    t = omp_get_thread_num();
-#endif
-#pragma omp single
-    {
-      if (blocks.size() < static_cast<size_t>(threads)) blocks.resize(static_cast<size_t>(threads));
-      block_begin.assign(static_cast<size_t>(threads) + 1, 0);
-      block_used.assign(static_cast<size_t>(threads), 0);
-    }
-    const Index begin = query_count * t / threads, end = query_count * (t + 1) / threads;
-    auto& local = blocks[t];
-    const size_t expected = static_cast<size_t>(1.1 * previous_row * static_cast<double>(end - begin)) + 64;
-    if (local.size() < expected) local.resize(expected);
-    size_t used = 0;
-    for (Index i = begin; i < end; ++i) {
-      grid.append_near(queries[i], radius, local, used);
-      out.offsets[i + 1] = static_cast<Index>(used);
-    }
-    const size_t filled = used;
-    block_used[t] = static_cast<Index>(filled);
-#pragma omp barrier
-#pragma omp single
-    {
-      for (int b = 0; b < threads; ++b)
-        block_begin[b + 1] = block_begin[b] + block_used[b];
-      out.indices.resize(static_cast<size_t>(block_begin[threads]));
-    }
-    for (Index i = begin; i < end; ++i) out.offsets[i + 1] += block_begin[t];
-    std::copy(local.begin(), local.begin() + static_cast<std::ptrdiff_t>(filled), out.indices.begin() + block_begin[t]);
-  }
+  fill_neighbor_rows(query_count, out, [&](Index i, std::vector<std::int32_t>& buf, size_t& used) {
+    grid.append_near(queries[i], radius, buf, used);
+  });
 }
 
 template class NeighborGrid<2>;

@@ -78,11 +78,13 @@ void Solver<Dim>::add_particles(const std::vector<Vec<Dim>>& x, const std::vecto
     const double rho = mat.phases > 0 ? mix_params(mat, materials_, ci).density : mat.density;
     p_.append(domain_.wrap(x[i]), u[i], V[i], rho, material, kinematic, ci);
   }
+  skin_.invalidate();
 }
 
 template <int Dim>
 int Solver<Dim>::add_collider(const Collider<Dim>& c) {
   colliders_.push_back(c);
+  skin_.invalidate();
   return static_cast<int>(colliders_.size()) - 1;
 }
 
@@ -91,6 +93,7 @@ void Solver<Dim>::set_walls(bool enabled, Contact contact, double friction) {
   walls_.enabled = enabled;
   walls_.contact = contact;
   walls_.friction = friction;
+  skin_.invalidate();
 }
 
 template <int Dim>
@@ -275,6 +278,7 @@ void Solver<Dim>::neighbor_pass() {
   if (params_.reorder_interval > 0 && steps_ % params_.reorder_interval == 0 && !partition_.active()) {
     grid_.build(p_.x.data(), n, 0.5 * support, domain_);
     p_.permute(grid_.order());
+    skin_.invalidate();
   }
   ghosts_.build(p_.x, colliders_, walls_, domain_, support);
   const Index total = n + ghosts_.size();
@@ -288,12 +292,21 @@ void Solver<Dim>::neighbor_pass() {
     wV0_[k] = p_.V0[src];
     wm_[k] = p_.m[src];
   }
-  grid_.build(wx_.data(), total, 0.5 * support, domain_);  // cells of side a: 5^d scanned
   // Rows for the particles and the near ghosts only: far ghosts are neighbors of near
   // ghosts, never of particles, so their own correction is never used.
   rows_ = n + ghosts_.near;
+  // With a skin the lists are filtered from candidates kept over steps (the same lists).
+  // A piece of a distributed run gets a new halo from its driver every step: no reuse.
+  const double skin = params_.neighbor_skin;
+  if (skin > 0.0 && !partition_.active() && SkinNeighbors<Dim>::usable(domain_, support * (1.0 + skin))) {
+    const bool rebuilt = skin_.update(p_.x, colliders_, walls_, domain_, support, skin, ghosts_, wx_, rows_, neighbors_);
+    ++(rebuilt ? neighbor_builds_ : neighbor_reuses_);
+    return;
+  }
+  grid_.build(wx_.data(), total, 0.5 * support, domain_);  // cells of side a: 5^d scanned
   build_neighbor_list(grid_, wx_.data(), rows_, support, neighbors_);
   sort_neighbor_rows(neighbors_);  // the pair table finds mirrored entries by bisection
+  ++neighbor_builds_;
 }
 
 template <int Dim>

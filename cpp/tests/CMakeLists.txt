@@ -2,6 +2,7 @@
 set(MLSRK_CPP_TESTS
   test_kernel
   test_neighbor_grid
+  test_neighbor_skin
   test_correction
   test_pair_table
   test_fused_correction

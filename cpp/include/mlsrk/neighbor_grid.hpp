@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "mlsrk/neighbor_list.hpp"
 #include "mlsrk/periodic_box.hpp"
 #include "mlsrk/types.hpp"
 
@@ -63,18 +64,9 @@ class NeighborGrid {
   std::vector<IVec<Dim>> sorted_cell_;  // cell of sorted_[k] (hash case only)
 };
 
-// Neighbor lists in CSR form: row i lists every j with |x_j − x_i|_k < radius.
-struct NeighborList {
-  std::vector<Index> offsets;         // size rows + 1
-  std::vector<std::int32_t> indices;  // size offsets.back()
-  std::vector<std::vector<std::int32_t>> blocks;  // per-thread work space of the build, kept
-  Index rows() const { return static_cast<Index>(offsets.size()) - 1; }
-  Index nnz() const { return offsets.empty() ? 0 : offsets.back(); }
-};
-
-// Rows for `queries` against the points the grid was built on. Two passes (count, fill)
-// over the rows in parallel; every row is in the grid's fixed visiting order, so the
-// result does not depend on the thread count.
+// Rows for `queries` against the points the grid was built on, filled in parallel
+// (fill_neighbor_rows); every row is in the grid's fixed visiting order, so the result
+// does not depend on the thread count.
 template <int Dim>
 void build_neighbor_list(const NeighborGrid<Dim>& grid, const Vec<Dim>* queries, Index query_count,
                          double radius, NeighborList& out);

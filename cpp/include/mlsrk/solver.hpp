@@ -15,6 +15,7 @@
 #include "mlsrk/material.hpp"
 #include "mlsrk/mixture.hpp"
 #include "mlsrk/neighbor_grid.hpp"
+#include "mlsrk/neighbor_skin.hpp"
 #include "mlsrk/number_density.hpp"
 #include "mlsrk/pair_table.hpp"
 #include "mlsrk/partition.hpp"
@@ -103,6 +104,9 @@ class Solver {
   bool has_plastic() const { return plastic_; }
   bool has_mixture() const { return mixed_; }
   const NeighborList& neighbors() const { return neighbors_; }
+  // Neighbor lists built from the grid / reused from the skin's candidates (neighbor_skin.hpp).
+  Index neighbor_builds() const { return neighbor_builds_; }
+  Index neighbor_reuses() const { return neighbor_reuses_; }
   Index ghost_count() const { return ghosts_.size(); }
   double time() const { return time_; }
   void set_time(double t) { time_ = t; }
@@ -117,12 +121,16 @@ class Solver {
   const Partition& partition() const { return partition_; }
   // Sets the particle count to n (new rows zero-initialized): the driver of a distributed
   // run then writes every state field through the views.
-  void resize_particles(Index n) { p_.resize(n); }
+  void resize_particles(Index n) {
+    p_.resize(n);
+    skin_.invalidate();
+  }
   // Keeps the particles of storage rows `rows`, in that order (the driver's migration).
   void select_particles(const std::vector<Index>& rows) {
     for (Index r : rows)
       if (r < 0 || r >= p_.size()) throw std::out_of_range("select_particles: row out of range");
     p_.select(rows);
+    skin_.invalidate();
   }
   // The runaway check of step(dt ≤ 0), for a step size chosen elsewhere (a global Δt).
   void check_time_step(double dt) const { check_dt(dt); }
@@ -198,6 +206,8 @@ class Solver {
 
   NeighborGrid<Dim> grid_;
   NeighborList neighbors_;
+  SkinNeighbors<Dim> skin_;
+  Index neighbor_builds_ = 0, neighbor_reuses_ = 0;
   CorrectionCache<Dim> cache_;
   PairTable<Dim> pairs_;
   double nd_C_ = 1.0, nd_kappa_ = 1.0;  // C and κ of number_density.hpp

@@ -32,6 +32,7 @@ struct SolverParams {
   double mass_floor = 0.5;
   double contact_distance = 0.5;
   int reorder_interval = 50;
+  double neighbor_skin = 0.2;
   double shifting = 0.0;
   double damping = 0.0;
   bool implicit = false;  // the table's time_integration: "explicit" (false) or "implicit"
@@ -116,6 +117,14 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
        "(docs/design.md §6)"},
       {"reorder_interval", &SolverParams::reorder_interval, 0.0, inf, false, false, "steps",
        "steps between reorderings of the particle storage in cell order (0: never)"},
+      {"neighbor_skin", &SolverParams::neighbor_skin, 0.0, 1.0, false, false, "2a",
+       "skin of the neighbour lists, a fraction of the support 2a (0: lists rebuilt every "
+       "step): candidates within 2a (1 + skin) are found once and filtered to the support "
+       "each step until a particle or wall image has moved more than a · skin along an axis "
+       "(or storage is reordered, particles or obstacles change); the lists, hence the "
+       "results, are the same bits as without a skin (neighbor_skin.hpp). Not used in a "
+       "distributed run, whose halo is renewed every step, nor along periodic axes shorter "
+       "than 12a (1 + skin)"},
       {"shifting", &SolverParams::shifting, 0.0, 100.0, false, false, "1",
        "particle-shifting coefficient β for fluids (0: off): particles also move with "
        "u_s = −β a U_max ∇C, C = Σ_j V_j W_ij, toward a uniform distribution (Lind et al. 2012, "

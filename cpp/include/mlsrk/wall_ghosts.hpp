@@ -10,6 +10,9 @@
 // wall pushes back with the fluid's own pressure. Corners of the domain box get the
 // composite images. Images are rebuilt every step from the particles they mirror.
 // Images that would fall outside their obstacle (thin or small obstacles) are dropped.
+// Each image has a code naming what it mirrors (image[]): with its source it identifies
+// the image from one build to the next, which neighbor lists with a skin need
+// (neighbor_skin.hpp).
 #include <vector>
 #include "mlsrk/parallel.hpp"
 
@@ -25,6 +28,10 @@ struct WallGhosts {
   std::vector<Mat<Dim>> reflection; // R (orthogonal, symmetric for one reflection)
   std::vector<Vec<Dim>> wall_velocity;
   std::vector<std::uint8_t> sticky;
+  // What the image mirrors: for the domain's walls the mirrored axes (bit k) and their
+  // side (bit Dim + k set for the upper face), for collider c the code kCollider + c.
+  std::vector<std::int32_t> image;
+  static constexpr std::int32_t kCollider = 64;
   // Ghosts [0, near) mirror particles within one support of the wall: only these can be
   // neighbors of real particles, so only these need a correction of their own.
   Index near = 0;
@@ -54,21 +61,25 @@ struct WallGhosts {
   }
 
   void build(const std::vector<Vec<Dim>>& xs, const std::vector<Collider<Dim>>& colliders,
-             const DomainWalls<Dim>& walls, const PeriodicBox<Dim>& domain, double support);
+             const DomainWalls<Dim>& walls, const PeriodicBox<Dim>& domain, double support,
+             double margin = 0.0);
 };
 
 template <int Dim>
 void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
                             const std::vector<Collider<Dim>>& colliders,
                             const DomainWalls<Dim>& walls, const PeriodicBox<Dim>& domain,
-                            double support) {
+                            double support, double margin) {
+  // margin > 0 keeps, and counts as near, the images of particles up to `margin` farther
+  // from the obstacle (the images a particle may gain while it moves by `margin`).
   const Index n = static_cast<Index>(xs.size());
-  const double range = 2.0 * support;
+  const double range = 2.0 * support + margin, near_range = support + margin;
   struct Image {
     Vec<Dim> x;
     Mat<Dim> R;
     Vec<Dim> v;
     bool sticky, near;
+    std::int32_t code;
   };
   // Calls emit(image) for every image of particle i, in a fixed order.
   auto images_of = [&](Index i, auto&& emit) {
@@ -76,7 +87,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
     if (walls.enabled) {
       int axes[Dim], count = 0;
       double mirror[Dim];
-      bool near_axis[Dim];
+      bool near_axis[Dim], upper[Dim];
       for (int k = 0; k < Dim; ++k) {
         if (walls.box.periodic[k]) continue;
         const double dlo = xi[k] - walls.box.lo[k], dhi = walls.box.hi[k] - xi[k];
@@ -84,21 +95,24 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
         if (d >= range) continue;
         axes[count] = k;
         mirror[count] = dlo <= dhi ? 2.0 * walls.box.lo[k] - xi[k] : 2.0 * walls.box.hi[k] - xi[k];
-        near_axis[count] = d < support;
+        upper[count] = !(dlo <= dhi);
+        near_axis[count] = d < near_range;
         ++count;
       }
       for (int subset = 1; subset < (1 << count); ++subset) {
-        Image im{xi, Mat<Dim>::Identity(), Vec<Dim>::Zero(), walls.contact == Contact::Sticky, true};
+        Image im{xi, Mat<Dim>::Identity(), Vec<Dim>::Zero(), walls.contact == Contact::Sticky, true, 0};
         for (int s = 0; s < count; ++s)
           if (subset & (1 << s)) {
             im.x[axes[s]] = mirror[s];
             im.R(axes[s], axes[s]) = -1.0;
             im.near = im.near && near_axis[s];
+            im.code |= (1 << axes[s]) | (upper[s] ? 1 << (Dim + axes[s]) : 0);
           }
         emit(im);
       }
     }
-    for (const auto& c : colliders) {
+    for (size_t ci = 0; ci < colliders.size(); ++ci) {
+      const Collider<Dim>& c = colliders[ci];
       Vec<Dim> nrm;
       const double phi = c.distance(xi, nrm);
       if (phi >= range || phi < 0.0) continue;
@@ -110,7 +124,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       if (!(c.distance(xg, n_ghost) < 0.0)) continue;
       Image im{domain.wrap(xg),
                Mat<Dim>(Mat<Dim>::Identity() - 2.0 * nrm * nrm.transpose()), c.velocity,
-               c.contact == Contact::Sticky, phi < support};
+               c.contact == Contact::Sticky, phi < near_range, kCollider + static_cast<std::int32_t>(ci)};
       emit(im);
     }
   };
@@ -135,6 +149,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
   reflection.resize(static_cast<size_t>(total));
   wall_velocity.resize(static_cast<size_t>(total));
   sticky.resize(static_cast<size_t>(total));
+  image.resize(static_cast<size_t>(total));
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
     Index a = near_count[i], b = near + far_count[i];
@@ -145,6 +160,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       reflection[k] = im.R;
       wall_velocity[k] = im.v;
       sticky[k] = im.sticky ? 1 : 0;
+      image[k] = im.code;
     });
   }
 }

@@ -252,6 +252,10 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def_property_readonly("last_dt", &S::last_dt)
       .def_property_readonly("nnz", [](const S& s) { return s.neighbors().nnz(); })
       .def_property_readonly("ghost_count", &S::ghost_count)
+      .def_property_readonly("neighbor_builds", &S::neighbor_builds,
+                             "neighbor lists built from the grid so far (neighbor_skin.hpp)")
+      .def_property_readonly("neighbor_reuses", &S::neighbor_reuses,
+                             "neighbor lists filtered from the skin's candidates so far")
       .def_property_readonly("has_plastic", &S::has_plastic)
       .def_property_readonly("has_mixture", &S::has_mixture)
       .def_property_readonly("timings", [](const S& s) {
