@@ -60,27 +60,71 @@ void NeighborGrid<Dim>::build(const Vec<Dim>* points, Index count, double cell_s
     buckets = static_cast<Index>(dense_cells);
   }
 
-  // Counting sort of the points by bucket (stable: equal buckets keep index order).
+  // Counting sort of the points by bucket, stable (equal buckets keep index order), in
+  // parallel: each thread counts the points of its static block per bucket, a bucket's
+  // points are placed thread after thread, so the order is the serial one for any thread
+  // count (issue 13).
   std::vector<Index> bucket_of_point(static_cast<size_t>(count));
   std::vector<IVec<Dim>> cell_of_point;
   if (hashed_) cell_of_point.resize(static_cast<size_t>(count));
-#pragma omp parallel for schedule(static) if (parallel_items(count))
-  for (Index i = 0; i < count; ++i) {
-    const IVec<Dim> c = cell_of(box.wrap(points[i]));
-    bucket_of_point[i] = bucket_of(c);
-    if (hashed_) cell_of_point[i] = c;
-  }
   bucket_start_.assign(static_cast<size_t>(buckets) + 1, 0);
-  for (Index i = 0; i < count; ++i) ++bucket_start_[bucket_of_point[i] + 1];
-  for (Index b = 0; b < buckets; ++b) bucket_start_[b + 1] += bucket_start_[b];
   sorted_.resize(static_cast<size_t>(count));
   if (hashed_) sorted_cell_.resize(static_cast<size_t>(count));
   else sorted_cell_.clear();
-  std::vector<Index> fill(bucket_start_.begin(), bucket_start_.end() - 1);
-  for (Index i = 0; i < count; ++i) {
-    const Index s = fill[bucket_of_point[i]]++;
-    sorted_[s] = i;
-    if (hashed_) sorted_cell_[s] = cell_of_point[i];
+  std::vector<std::int32_t>& counts = thread_counts_;  // [thread][bucket], kept between builds
+  std::vector<Index> block_offset;
+#pragma omp parallel if (parallel_items(count))
+  {
+    int threads = 1, t = 0;
+#ifdef _OPENMP
+    threads = omp_get_num_threads();
+    t = omp_get_thread_num();
+#endif
+#pragma omp single
+    {
+      counts.assign(static_cast<size_t>(threads) * static_cast<size_t>(buckets), 0);
+      block_offset.assign(static_cast<size_t>(threads) + 1, 0);
+    }
+    const Index begin = count * t / threads, end = count * (t + 1) / threads;
+    std::int32_t* mine = counts.data() + static_cast<size_t>(t) * static_cast<size_t>(buckets);
+    for (Index i = begin; i < end; ++i) {
+      const IVec<Dim> c = cell_of(box.wrap(points[i]));
+      bucket_of_point[i] = bucket_of(c);
+      if (hashed_) cell_of_point[i] = c;
+      ++mine[bucket_of_point[i]];
+    }
+#pragma omp barrier
+    // Per bucket of this thread's block: each thread's offset within it (the counts of the
+    // threads before), then the bucket starts, a prefix sum over the blocks.
+    const Index b_begin = buckets * t / threads, b_end = buckets * (t + 1) / threads;
+    Index block_sum = 0;
+    for (Index b = b_begin; b < b_end; ++b) {
+      std::int32_t before = 0;
+      for (int u = 0; u < threads; ++u) {
+        std::int32_t& c = counts[static_cast<size_t>(u) * static_cast<size_t>(buckets) + b];
+        const std::int32_t here = c;
+        c = before;
+        before += here;
+      }
+      bucket_start_[b + 1] = before;
+      block_sum += before;
+    }
+    block_offset[t + 1] = block_sum;
+#pragma omp barrier
+#pragma omp single
+    for (int u = 0; u < threads; ++u) block_offset[u + 1] += block_offset[u];
+    Index run = block_offset[t];
+    for (Index b = b_begin; b < b_end; ++b) {
+      run += bucket_start_[b + 1];
+      bucket_start_[b + 1] = run;
+    }
+#pragma omp barrier
+    for (Index i = begin; i < end; ++i) {
+      const Index b = bucket_of_point[i];
+      const Index s = bucket_start_[b] + mine[b]++;
+      sorted_[s] = i;
+      if (hashed_) sorted_cell_[s] = cell_of_point[i];
+    }
   }
   sorted_x_.resize(static_cast<size_t>(count));
 #pragma omp parallel for schedule(static) if (parallel_items(count))

@@ -4,6 +4,7 @@
 
 #include "mlsrk/pair_table.hpp"
 #include "mlsrk/parallel.hpp"
+#include "mlsrk/prefix_sum.hpp"
 
 namespace mlsrk {
 
@@ -54,7 +55,7 @@ void SkinNeighbors<Dim>::rebuild(const std::vector<Vec<Dim>>& xs, const std::vec
   // Images per source particle (few: up to 2^d − 1 walls' and one per collider).
   images_start_.assign(static_cast<size_t>(n) + 1, 0);
   for (Index b = 0; b < images_.size(); ++b) ++images_start_[images_.source[b] + 1];
-  for (Index i = 0; i < n; ++i) images_start_[i + 1] += images_start_[i];
+  inclusive_scan(images_start_.data() + 1, n);
   images_list_.resize(static_cast<size_t>(images_.size()));
   std::vector<Index> fill(images_start_.begin(), images_start_.end() - 1);
   for (Index b = 0; b < images_.size(); ++b) images_list_[fill[images_.source[b]]++] = b;

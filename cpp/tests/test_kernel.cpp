@@ -163,6 +163,26 @@ void test_radial_kernel() {
 
 }  // namespace
 
+// Beyond the support (|r_k| >= 2 on some axis) Φ and ∇Φ are exactly zero, not small:
+// pairs a list holds beyond the support (the box's corners, a skin) add exact zeros.
+template <int Dim>
+void test_zero_beyond_support() {
+  ScopedContext ctx(format("dim %d, zero beyond the support", Dim));
+  const double outside[] = {2.0, -2.0, std::nextafter(2.0, 3.0), 2.2, -2.5, 3.0, 1e3};
+  const double inside[] = {0.0, 0.3, -1.0, 1.7, -1.99};
+  for (double q : outside)
+    for (double w : inside)
+      for (int k = 0; k < Dim; ++k) {
+        Vec<Dim> r = Vec<Dim>::Constant(w);
+        r[k] = q;
+        Vec<Dim> g;
+        const double phi = kernel_value_gradient<Dim>(r, g);
+        CHECK(phi == 0.0);
+        CHECK(kernel_value<Dim>(r) == 0.0);
+        for (int l = 0; l < Dim; ++l) CHECK(g[l] == 0.0);
+      }
+}
+
 int main() {
   test_radial_kernel();
   test_hand_values();
@@ -173,6 +193,8 @@ int main() {
   test_bspline_moments();
   test_phi_integral<2>();
   test_phi_integral<3>();
+  test_zero_beyond_support<2>();
+  test_zero_beyond_support<3>();
   CHECK(kKernelSupport == 2.0);
   return mlsrk::test::report("test_kernel");
 }

@@ -62,6 +62,7 @@ class NeighborGrid {
   std::vector<Index> sorted_;        // point indices grouped by bucket
   std::vector<Vec<Dim>> sorted_x_;   // points_[sorted_[k]]: the scan reads positions in order
   std::vector<IVec<Dim>> sorted_cell_;  // cell of sorted_[k] (hash case only)
+  std::vector<std::int32_t> thread_counts_;  // the parallel counting sort's per-thread counts
 };
 
 // Rows for `queries` against the points the grid was built on, filled in parallel

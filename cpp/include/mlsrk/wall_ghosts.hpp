@@ -15,6 +15,7 @@
 // (neighbor_skin.hpp).
 #include <vector>
 #include "mlsrk/parallel.hpp"
+#include "mlsrk/prefix_sum.hpp"
 
 #include "mlsrk/collider.hpp"
 #include "mlsrk/particles.hpp"
@@ -138,10 +139,8 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
     near_count[i + 1] = a;
     far_count[i + 1] = b;
   }
-  for (Index i = 0; i < n; ++i) {
-    near_count[i + 1] += near_count[i];
-    far_count[i + 1] += far_count[i];
-  }
+  inclusive_scan(near_count.data() + 1, n);
+  inclusive_scan(far_count.data() + 1, n);
   near = near_count[n];
   const Index total = near + far_count[n];
   source.resize(static_cast<size_t>(total));
