@@ -21,13 +21,13 @@ import mlsrk  # noqa: E402
 from _common import commit, write_json  # noqa: E402
 
 
-def dam_break_scene(dim, n, threads):
+def dam_break_scene(dim, n, threads, **solver):
     a = 1.0
     cells = max(2, int(round((n / 2.0) ** (1.0 / dim))))
     dx = a / cells
     c = 10 * np.sqrt(2 * 9.81 * 2 * a)
     hi = (5 * a,) + (a,) * (dim - 2) + (2.5 * a,)
-    sim = mlsrk.Simulation(dim=dim, spacing=dx, domain=((0.0,) * dim, hi), threads=threads)
+    sim = mlsrk.Simulation(dim=dim, spacing=dx, domain=((0.0,) * dim, hi), threads=threads, **solver)
     sim.add(mlsrk.Box((0.0,) * dim, (a,) + (a,) * (dim - 2) + (2 * a,)),
             mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * c * c))
     sim.set_hydrostatic()
