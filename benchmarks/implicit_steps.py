@@ -4,7 +4,8 @@ Dam break (2D, 3D): the front error against the consensus of the peer codes' fin
 (benchmarks/out/dam_break_{2,3}d_peers.json, the metric of benchmarks/compare.py), with
 the peers' steps and wall times from the same files. plate: the oscillating plate
 (E = 2e6 Pa, 5 cells through the thickness) at 10 and 30 times the elastic CFL step,
-period and energy against the explicit run. syrup: a 2D syrup column collapse (ρ = 1500,
+period and energy against the explicit run. block: a stiff block (E = 1e7 Pa) dropped on
+the floor at 10 and 30 times the elastic CFL step, energy and centre height. syrup: a 2D syrup column collapse (ρ = 1500,
 μ = 2 Pa·s, Δx = 5 mm). sand: the 2:1 sand column collapse (φ = 30°). mixture: the water/syrup mixture dam break
 (examples/mixture_dam_break.py, phase field). Writes
 benchmarks/out/implicit_steps.json.
@@ -144,13 +145,55 @@ def mixture_case(rev, threads):
     return out
 
 
-OTHER_CASES = {"plate": plate_case, "syrup": syrup_case, "sand": sand_case, "mixture": mixture_case}
+def block_case(rev, threads):
+    """A stiff elastic block (E = 1e7 Pa, ρ = 1000, ν = 0.3, 0.1 m, Δx = 1 cm) dropped 5 cm
+    onto the floor, 0.3 s: explicit, and implicit at 10 and 30 times the elastic CFL step.
+    The total energy (kinetic + gravity + elastic) never grows; the centre of mass's
+    height against the explicit run's."""
+    import time
+    from mlsrk import Box, NeoHookean, Simulation
+    dx, side, gap, E, rho, nu = 0.01, 0.1, 0.05, 1e7, 1000.0, 0.3
+    c = np.sqrt(E * (1 - nu) / (rho * (1 + nu) * (1 - 2 * nu)))  # the P-wave speed
+    limit = 0.4 * dx / c
+    times = np.linspace(0.01, 0.3, 30)
+    out = []
+    for scheme, factor in (("explicit", None), ("implicit", 10.0), ("implicit", 30.0)):
+        kw = {} if factor is None else {"time_integration": "implicit", "dt_max": factor * limit}
+        sim = Simulation(dim=2, spacing=dx, domain=((0, 0), (0.4, 0.4)), walls="separate",
+                         threads=threads, **kw)
+        sim.add(Box((0.15, gap), (0.15 + side, gap + side)), NeoHookean(density=rho, youngs_modulus=E,
+                                                                           poisson_ratio=nu))
+        energy = lambda: sim.kinetic_energy() + sim.gravitational_energy() + sim.elastic_energy()
+        e0, yc = energy(), []
+        es = []
+        t0 = time.perf_counter()
+        for t in times:
+            sim.advance(t)
+            es.append(energy())
+            yc.append(float(np.average(sim.positions[:, 1], weights=sim.masses)))
+        wall = time.perf_counter() - t0
+        scale = float(sim.masses.sum() * 9.81 * gap)  # the energy the drop releases
+        r = {"case": "block", "scheme": scheme, "dt_over_cfl": factor or 1.0, "steps": sim.steps,
+             "wall_seconds": wall, "energy_gain_max": float((max(es) - e0) / scale),
+             "energy_end": float((es[-1] - e0) / scale), "y_center": yc, "t": times.tolist(),
+             "commit": rev, "status": "ok"}
+        out.append(r)
+    ref = np.asarray(out[0]["y_center"])
+    for r in out:
+        r["y_center_vs_explicit"] = float(np.abs(np.asarray(r["y_center"]) - ref).max() / dx)
+        print(f"{'block':>13} {r['scheme']:>9} dt/CFL {r['dt_over_cfl']:>4g} steps {r['steps']:>6} wall "
+              f"{r['wall_seconds']:>7.2f} max (E - E0) {r['energy_gain_max']:+.4f} end {r['energy_end']:+.3f} "
+              f"(m g gap), centre height off explicit by {r['y_center_vs_explicit']:.3f} dx", flush=True)
+    return out
+
+
+OTHER_CASES = {"block": block_case, "plate": plate_case, "syrup": syrup_case, "sand": sand_case, "mixture": mixture_case}
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--cases", nargs="+", default=["dam_break_2d", "dam_break_3d", "plate", "syrup", "sand", "mixture"])
+    ap.add_argument("--cases", nargs="+", default=["dam_break_2d", "dam_break_3d", "plate", "block", "syrup", "sand", "mixture"])
     ap.add_argument("--cells", type=int, nargs="+")
     ap.add_argument("--cfl", type=float, nargs="+", default=[0.4])
     ap.add_argument("--threads", type=int, default=1)

@@ -185,8 +185,9 @@ def test_parameters_are_checked():
 def test_elastic_plate_keeps_its_period_and_never_gains_energy():
     """The oscillating plate (E = 2e6 Pa, 3 cells through the thickness) with steps of 10
     elastic CFL limits: period within 2 % of the explicit run, energy never above its
-    start (backward Euler only dissipates). Measured: 875 steps against 8832, period
-    −0.12 % of the explicit one, energy 0.923 of its start at 0.35 s (explicit 0.998)."""
+    start (the θ-step, θ = 0.6, dissipates). Measured: 891 steps against 8832, period
+    −0.10 % of the explicit one, energy 0.951 of its start at 0.35 s (explicit 0.998;
+    backward Euler gave 0.923)."""
     import importlib
     op = importlib.import_module("mlsrk.validation.oscillating_plate")  # the package exports the function under the same name
     n = 3
@@ -197,7 +198,32 @@ def test_elastic_plate_keeps_its_period_and_never_gains_energy():
           f"implicit {imp['steps']} steps period {imp['period']:.5f} energy {imp['energy_ratio']:.4f}")
     assert imp["steps"] * 8 < exp["steps"]
     assert abs(imp["period"] / exp["period"] - 1.0) < 0.005
-    assert 0.85 < imp["energy_ratio"] <= 1.0
+    assert 0.93 < imp["energy_ratio"] <= 1.0
+
+
+def test_stiff_block_dropped_at_ten_elastic_limits_never_gains_energy():
+    """A block (E = 1e7 Pa, 0.1 m, Δx = 1 cm) dropped 5 cm onto the floor with dt_max = 10
+    explicit limits (benchmarks/implicit_steps.py's block case, to 0.15 s: through the
+    impact): the total energy never rises above its start, in a tenth of the explicit steps.
+    Measured: 465 steps (0.15 s is 4351 explicit limits), max E(t) − E0 = −2.9e-4 m g h."""
+    dx, gap = 0.01, 0.05
+    def block(**kw):
+        sim = mlsrk.Simulation(dim=2, spacing=dx, domain=((0, 0), (0.4, 0.4)), walls="separate",
+                               threads=1, **kw)
+        sim.add(mlsrk.Box((0.15, gap), (0.25, gap + 0.1)),
+                mlsrk.NeoHookean(density=1000.0, youngs_modulus=1e7, poisson_ratio=0.3))
+        return sim
+    limit = block().stable_dt()
+    sim = block(time_integration="implicit", dt_max=10 * limit)
+    energy = lambda: sim.kinetic_energy() + sim.gravitational_energy() + sim.elastic_energy()
+    e0, scale = energy(), sim.masses.sum() * 9.81 * gap
+    gains = []
+    for t in np.linspace(0.01, 0.15, 15):
+        sim.advance(t)
+        gains.append((energy() - e0) / scale)
+    print(f"{sim.steps} steps (explicit limit {limit:.3g} s: {0.15 / limit:.0f}), max gain {max(gains):.2e} m g h")
+    assert max(gains) <= 0.0
+    assert sim.steps * 9 < 0.15 / limit
 
 
 @pytest.mark.skipif(not _core.has_openmp or (os.cpu_count() or 1) < 2, reason="needs OpenMP and 2 cores")

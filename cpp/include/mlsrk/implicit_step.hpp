@@ -1,7 +1,7 @@
 #pragma once
 // The implicit step (time_integration = "implicit", docs/design.md §11): the stiff parts
 // of the stress — fluid pressure, viscosity, elastic stress — are integrated by a
-// linearly implicit backward Euler step, so that Δt is bound by the velocity CFL and not
+// linearly implicit θ-step (θ = kImplicitTheta, below), so that Δt is bound by the velocity CFL and not
 // by the sound speed, Δx²ρ/μ or the elastic wave speed.
 //
 // After the explicit momentum update u* = u + Δt (f(σ^n)/m + g) (σ^n without its viscous
@@ -10,8 +10,8 @@
 // F(u) the internal force of the stress increment a step with velocity u produces: the
 // Galerkin force of τ_j = V_j [Δt C_j + C_v,j] : L_j(u) (C the elastic tangent, C_v the
 // viscosity, L_j(u) = Σ_k u_k ⊗ ∇N_k(x_j)), and for number-density fluids the pair force
-// of the pressure increment from the change of Σ_j W_ij. This is one Newton step of
-// backward Euler with an isotropic tangent (Lamé λ_t, μ_t), the semi-implicit scheme of
+// of the pressure increment from the change of Σ_j W_ij, both scaled by θ. With θ = 1 this
+// is one Newton step of backward Euler with an isotropic tangent (Lamé λ_t, μ_t), the semi-implicit scheme of
 // Stomakhin et al. 2013 (snow, MPM) on the MLSRK operators: the stress itself is still
 // computed from F by the material model (return mapping included) after the step, so the
 // tangent only decides how stiffly the velocity responds.
