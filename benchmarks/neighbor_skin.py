@@ -3,7 +3,10 @@ neighbor pass's time per step of the dam-break column (solver_throughput.py's sc
 each skin, interleaved over --rounds rounds in one process (the best round kept), and the
 share of steps that rebuild the candidates over a whole, coarse dam-break run (the share
 depends on how far particles move per step in spacings, cfl |u| / (c + |u|), not on the
-resolution). Writes benchmarks/out/<--name>.json.
+resolution). The timed window starts from rest, where the candidates are reused at every
+step; a second window with reorder_interval = 1 rebuilds at every step (and reorders, a cost
+the skin-0 run with the same setting measures), and the neighbor cost of a whole run is
+estimated as share × rebuild + (1 − share) × reuse. Writes benchmarks/out/<--name>.json.
 
     python benchmarks/neighbor_skin.py --dims 2 3 --sizes 1e5 --skins 0 0.1 0.2 0.3 0.5
 """
@@ -22,12 +25,12 @@ from _common import commit, write_json  # noqa: E402
 from solver_throughput import dam_break_scene  # noqa: E402
 
 
-def scene(dim: int, n: float, skin: float):
-    return dam_break_scene(dim, int(n), 1, neighbor_skin=skin)
+def scene(dim: int, n: float, skin: float, **solver):
+    return dam_break_scene(dim, int(n), 1, neighbor_skin=skin, **solver)
 
 
-def measure(dim: int, n: float, skin: float, seconds: float) -> dict:
-    sim = scene(dim, n, skin)
+def measure(dim: int, n: float, skin: float, seconds: float, **solver) -> dict:
+    sim = scene(dim, n, skin, **solver)
     sim.step()  # first build, allocations
     sim.reset_timings()
     s = sim._solver
@@ -38,7 +41,7 @@ def measure(dim: int, n: float, skin: float, seconds: float) -> dict:
         steps += 1
     wall = time.perf_counter() - t0
     return {"case": "dam_break_throughput", "dim": dim, "particles": sim.num_particles, "threads": 1,
-            "neighbor_skin": skin, "steps": steps, "wall_seconds": wall,
+            "neighbor_skin": skin, "solver": solver, "steps": steps, "wall_seconds": wall,
             "particle_steps_per_second": steps * sim.num_particles / wall,
             "neighbors_ms_per_step": 1e3 * sim.timings["neighbors"] / steps,
             "builds": s.neighbor_builds - b0, "reuses": s.neighbor_reuses - r0,
@@ -67,28 +70,52 @@ def main(argv=None) -> None:
     ap.add_argument("--name", default="neighbor_skin.json")
     args = ap.parse_args(argv)
     mlsrk.set_num_threads(1)
+    shares = {}
+    records = []
+    print(f"whole 2D dam break to t = {args.until} s (2e3 particles): share of steps that rebuild")
+    for skin in args.skins:
+        r = rebuild_share(skin, args.until)
+        records.append(r)
+        shares[skin] = r["rebuild_share"]
+        print(f"  skin {skin:>4}: {r['builds']:>5} builds in {r['steps']:>5} steps ({r['rebuild_share']:.3f})",
+              flush=True)
     best: dict = {}
     for _ in range(args.rounds):
         for dim in args.dims:
             for n in args.sizes:
                 for skin in args.skins:
-                    r = measure(dim, n, skin, args.seconds)
-                    key = (dim, n, skin)
-                    if key not in best or r["particle_steps_per_second"] > best[key]["particle_steps_per_second"]:
-                        best[key] = r
-    records = list(best.values())
-    print(f"{'dim':>3} {'particles':>9} {'skin':>5} {'M p-steps/s':>11} {'ratio':>6} {'neighbors ms':>12} "
-          f"{'builds':>6} {'reuses':>6}")
-    for (dim, n, skin), r in best.items():
-        base = best[(dim, n, args.skins[0])]["particle_steps_per_second"]
-        print(f"{dim:>3} {r['particles']:>9} {skin:>5} {r['particle_steps_per_second'] / 1e6:>11.3f} "
-              f"{r['particle_steps_per_second'] / base:>6.2f} {r['neighbors_ms_per_step']:>12.2f} "
-              f"{r['builds']:>6} {r['reuses']:>6}")
-    print(f"\nwhole 2D dam break to t = {args.until} s (2e3 particles): share of steps that rebuild")
-    for skin in args.skins:
-        r = rebuild_share(skin, args.until)
-        records.append(r)
-        print(f"  skin {skin:>4}: {r['builds']:>5} builds in {r['steps']:>5} steps ({r['rebuild_share']:.3f})")
+                    for mode, solver in (("reuse", {}), ("rebuild", {"reorder_interval": 1})):
+                        r = measure(dim, n, skin, args.seconds, **solver)
+                        r["window"] = mode
+                        key = (dim, n, skin, mode)
+                        if key not in best or r["particle_steps_per_second"] > best[key]["particle_steps_per_second"]:
+                            best[key] = r
+    records += list(best.values())
+    print("\nreuse: the window from rest (candidates reused); rebuild: reorder_interval = 1 (every step "
+          "rebuilds and reorders); est.: share x (rebuild - reorder) + (1 - share) x reuse, the reorder "
+          "cost being skin 0's rebuild - reuse; est. rate: the reuse window's step with est. neighbors")
+    print(f"{'dim':>3} {'particles':>9} {'skin':>5} {'M p-steps/s':>11} {'ratio':>6} {'nbr ms reuse':>12} "
+          f"{'rebuild':>8} {'share':>6} {'est.':>7} {'est. M p-st/s':>13} {'ratio':>6} {'builds':>6} {'reuses':>6}")
+    for dim in args.dims:
+        for n in args.sizes:
+            base = best[(dim, n, args.skins[0], "reuse")]
+            reorder = best[(dim, n, args.skins[0], "rebuild")]["neighbors_ms_per_step"] - base["neighbors_ms_per_step"]
+            est_base = None
+            for skin in args.skins:
+                r, rb = best[(dim, n, skin, "reuse")], best[(dim, n, skin, "rebuild")]
+                share = shares[skin] if skin > 0 else 1.0
+                reuse_ms = r["neighbors_ms_per_step"]
+                est = reuse_ms if skin == 0 else share * (rb["neighbors_ms_per_step"] - reorder) + (1 - share) * reuse_ms
+                step_ms = 1e3 * r["wall_seconds"] / r["steps"]
+                est_rate = r["particles"] / (1e-3 * (step_ms - reuse_ms + est))
+                est_base = est_base or est_rate
+                r.update({"rebuild_neighbors_ms_per_step": rb["neighbors_ms_per_step"], "rebuild_share": share,
+                          "estimated_neighbors_ms_per_step": est,
+                          "estimated_particle_steps_per_second": est_rate})
+                print(f"{dim:>3} {r['particles']:>9} {skin:>5} {r['particle_steps_per_second'] / 1e6:>11.3f} "
+                      f"{r['particle_steps_per_second'] / base['particle_steps_per_second']:>6.2f} "
+                      f"{reuse_ms:>12.2f} {rb['neighbors_ms_per_step']:>8.2f} {share:>6.3f} {est:>7.2f} "
+                      f"{est_rate / 1e6:>13.3f} {est_rate / est_base:>6.2f} {r['builds']:>6} {r['reuses']:>6}")
     print(write_json(args.name, records))
 
 
