@@ -2,7 +2,9 @@
 solver_throughput.py for one (dim, particles, threads), printed as one JSON line. Runs
 under whichever mlsrk build the parent put first on the path.
 
-    python benchmarks/_step_rate.py DIM PARTICLES THREADS SECONDS
+    python benchmarks/_step_rate.py DIM PARTICLES THREADS SECONDS [KEY=VALUE ...]
+
+KEY=VALUE pairs are Simulation options (JSON values), e.g. reorder_interval=1.
 """
 
 from __future__ import annotations
@@ -20,8 +22,9 @@ from solver_throughput import dam_break_scene  # noqa: E402
 
 def main() -> None:
     dim, n, threads, seconds = int(sys.argv[1]), int(float(sys.argv[2])), int(sys.argv[3]), float(sys.argv[4])
+    options = {k: json.loads(v) for k, v in (a.split("=", 1) for a in sys.argv[5:])}
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    sim = dam_break_scene(dim, n, threads)
+    sim = dam_break_scene(dim, n, threads, **options)
     sim.step()  # first neighbor build, allocations
     sim.reset_timings()
     steps, t0 = 0, time.perf_counter()

@@ -10,6 +10,7 @@ figures); --threads 1 2 gives the 2-thread speed-up. Writes benchmarks/out/<--na
     python benchmarks/speed_ratio.py --commits HEAD --threads 1 2 --sizes 1e3 1e4 1e5 1e6 --name threads_idle
     python benchmarks/speed_ratio.py --commits HEAD --threads 1 2 --sizes 1e3 1e4 1e5 1e6 --load --name threads_load
     python benchmarks/speed_ratio.py --commits HEAD --threads 2 --sizes 1e4 1e5 --spin build 300000 passive --load
+    python benchmarks/speed_ratio.py --commits d4452d1 HEAD --solver reorder_interval=1   # every step rebuilds
 """
 
 from __future__ import annotations
@@ -44,10 +45,11 @@ def spin_env(spin: str) -> dict:
     return env
 
 
-def run_one(pkg: str, dim: int, n: float, threads: int, seconds: float, load: bool, spin: str = "build") -> dict:
+def run_one(pkg: str, dim: int, n: float, threads: int, seconds: float, load: bool, spin: str = "build",
+            options: tuple = ()) -> dict:
     busy = spinners(os.cpu_count() or 1) if load else []
     try:
-        out = subprocess.run(python_command(pkg, CHILD) + [str(dim), str(n), str(threads), str(seconds)],
+        out = subprocess.run(python_command(pkg, CHILD) + [str(dim), str(n), str(threads), str(seconds), *options],
                              check=True, capture_output=True, text=True, env=spin_env(spin)).stdout
     finally:
         for p in busy:  # only the processes started here, by their handle
@@ -68,6 +70,8 @@ def main(argv=None) -> None:
     ap.add_argument("--load", action="store_true", help="one busy process per core during each run")
     ap.add_argument("--spin", nargs="+", default=["build"],
                     help="wait policies to compare: build, passive, or GOMP_SPINCOUNT values")
+    ap.add_argument("--solver", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="Simulation options for every build, e.g. reorder_interval=1 (JSON values)")
     ap.add_argument("--name", default="speed_ratio", help="output benchmarks/out/<name>.json")
     args = ap.parse_args(argv)
 
@@ -82,7 +86,7 @@ def main(argv=None) -> None:
             for n in args.sizes:
                 for threads in args.threads:
                     for name, pkg, spin in variants:
-                        r = run_one(pkg, dim, n, threads, args.seconds, args.load, spin)
+                        r = run_one(pkg, dim, n, threads, args.seconds, args.load, spin, tuple(args.solver))
                         key = (name, dim, n, threads)
                         r["rounds_psps"] = best.get(key, {}).get("rounds_psps", []) + [r["particle_steps_per_second"]]
                         if key not in best or r["particle_steps_per_second"] > best[key]["particle_steps_per_second"]:
@@ -111,7 +115,8 @@ def main(argv=None) -> None:
                         "particle_steps_per_second": r["particle_steps_per_second"],
                         "rounds_particle_steps_per_second": r["rounds_psps"],
                         "ratio_vs": ref_name, "ratio": ratio, "speedup_vs_1_thread": speedup,
-                        "load": bool(args.load), "peak_rss_bytes_per_particle": r["peak_rss_bytes_per_particle"],
+                        "load": bool(args.load), "solver": args.solver,
+                        "peak_rss_bytes_per_particle": r["peak_rss_bytes_per_particle"],
                         "timings_seconds_per_step": r["timings"], "commit": commit()})
     print("wrote", write_json(f"{args.name}.json", records))
 

@@ -1,5 +1,6 @@
 #include "mlsrk/neighbor_skin.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "mlsrk/pair_table.hpp"
@@ -62,7 +63,14 @@ void SkinNeighbors<Dim>::rebuild(const std::vector<Vec<Dim>>& xs, const std::vec
   // Cells of half the radius: 5^d cells scanned, as for the lists without a skin.
   grid_.build(built_x_.data(), total, 0.5 * radius_, domain);
   build_neighbor_list(grid_, built_x_.data(), n + images_.near, radius_, candidates_);
-  sort_neighbor_rows(candidates_);
+  // Rows sorted (the filter keeps their order). Not sort_neighbor_rows' insertion sort: the
+  // storage is in the cell order of cells of side a, not of these cells of 1.2a (skin 0.2),
+  // so the 125-entry rows of a 3D lattice come out far from sorted, where insertion sort is
+  // quadratic. A row's entries are distinct: any sort gives the same row.
+  const Index rows = candidates_.rows();
+#pragma omp parallel for schedule(static) if (parallel_rows(rows))
+  for (Index q = 0; q < rows; ++q)
+    std::sort(candidates_.indices.begin() + candidates_.offsets[q], candidates_.indices.begin() + candidates_.offsets[q + 1]);
   valid_ = true;
 }
 
