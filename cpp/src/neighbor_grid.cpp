@@ -5,9 +5,6 @@
 #include <stdexcept>
 #include <string>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace mlsrk {
 
@@ -75,17 +72,14 @@ void NeighborGrid<Dim>::build(const Vec<Dim>* points, Index count, double cell_s
   std::vector<Index> block_offset;
 #pragma omp parallel if (parallel_items(count))
   {
-    int threads = 1, t = 0;
-#ifdef _OPENMP
-    threads = omp_get_num_threads();
-    t = omp_get_thread_num();
-#endif
+    const ThreadBlock me(count);
+    const int threads = me.threads, t = me.thread;
 #pragma omp single
     {
       counts.assign(static_cast<size_t>(threads) * static_cast<size_t>(buckets), 0);
       block_offset.assign(static_cast<size_t>(threads) + 1, 0);
     }
-    const Index begin = count * t / threads, end = count * (t + 1) / threads;
+    const Index begin = me.begin, end = me.end;
     std::int32_t* mine = counts.data() + static_cast<size_t>(t) * static_cast<size_t>(buckets);
     for (Index i = begin; i < end; ++i) {
       const IVec<Dim> c = cell_of(box.wrap(points[i]));

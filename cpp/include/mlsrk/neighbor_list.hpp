@@ -7,9 +7,6 @@
 #include "mlsrk/parallel.hpp"
 #include "mlsrk/types.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace mlsrk {
 
@@ -36,18 +33,15 @@ void fill_neighbor_rows(Index rows, NeighborList& out, AppendRow&& append_row) {
   std::vector<Index> block_begin, block_used;
 #pragma omp parallel if (parallel_rows(rows))
   {
-    int threads = 1, t = 0;
-#ifdef _OPENMP
-    threads = omp_get_num_threads();
-    t = omp_get_thread_num();
-#endif
+    const ThreadBlock me(rows);
+    const int threads = me.threads, t = me.thread;
 #pragma omp single
     {
       if (blocks.size() < static_cast<size_t>(threads)) blocks.resize(static_cast<size_t>(threads));
       block_begin.assign(static_cast<size_t>(threads) + 1, 0);
       block_used.assign(static_cast<size_t>(threads), 0);
     }
-    const Index begin = rows * t / threads, end = rows * (t + 1) / threads;
+    const Index begin = me.begin, end = me.end;
     auto& local = blocks[t];
     const size_t expected = static_cast<size_t>(1.1 * previous_row * static_cast<double>(end - begin)) + 64;
     if (local.size() < expected) local.resize(expected);

@@ -9,6 +9,9 @@
 // The thresholds are process-wide like the OpenMP thread count they qualify (they hold no
 // simulation state); tests lower them to run small scenes in parallel.
 #include <atomic>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "mlsrk/types.hpp"
 
@@ -24,5 +27,21 @@ inline std::atomic<Index> parallel_min_items{kParallelMinItems};
 
 inline bool parallel_rows(Index n) { return n >= parallel_min_rows.load(std::memory_order_relaxed); }
 inline bool parallel_items(Index n) { return n >= parallel_min_items.load(std::memory_order_relaxed); }
+
+// Inside a parallel region: this thread's number, the team's size and its static block
+// [begin, end) of n items (thread after thread, so that per-block results placed in
+// thread order give the serial order for any thread count).
+struct ThreadBlock {
+  int thread = 0, threads = 1;
+  Index begin = 0, end = 0;
+  explicit ThreadBlock(Index n) {
+#ifdef _OPENMP
+    threads = omp_get_num_threads();
+    thread = omp_get_thread_num();
+#endif
+    begin = n * thread / threads;
+    end = n * (thread + 1) / threads;
+  }
+};
 
 }  // namespace mlsrk

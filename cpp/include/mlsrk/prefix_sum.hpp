@@ -6,9 +6,6 @@
 #include "mlsrk/parallel.hpp"
 #include "mlsrk/types.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace mlsrk {
 
@@ -19,14 +16,11 @@ void inclusive_scan(T* v, Index n) {
   std::vector<T> offset;
 #pragma omp parallel if (parallel_items(n))
   {
-    int threads = 1, t = 0;
-#ifdef _OPENMP
-    threads = omp_get_num_threads();
-    t = omp_get_thread_num();
-#endif
+    const ThreadBlock me(n);
+    const int threads = me.threads, t = me.thread;
 #pragma omp single
     offset.assign(static_cast<size_t>(threads) + 1, T(0));
-    const Index begin = n * t / threads, end = n * (t + 1) / threads;
+    const Index begin = me.begin, end = me.end;
     T sum = T(0);
     for (Index i = begin; i < end; ++i) sum += v[i];
     offset[t + 1] = sum;
