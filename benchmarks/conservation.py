@@ -26,11 +26,12 @@ def commit():
         return "unknown"
 
 
-def tumbling_body(dim, steps, **kw):
-    """Returns (|ΔΣmu| / Σm|u|, |ΔL| / |L0|, sim)."""
+def tumbling_body(dim, steps, formulation="updated", **kw):
+    """Returns (|ΔΣmu| / Σm|u|, |ΔL| / |L0|, sim); formulation as in Simulation.add."""
     rubber = mlsrk.NeoHookean(density=1000.0, youngs_modulus=1e5, poisson_ratio=0.3)
     sim = mlsrk.Simulation(dim=dim, spacing=0.01, gravity=[0.0] * dim, walls=None, threads=1, **kw)
-    sim.add(mlsrk.Box((0.0,) * dim, (0.1,) + (0.06,) * (dim - 1)), rubber, jitter=0.2, seed=3)
+    sim.add(mlsrk.Box((0.0,) * dim, (0.1,) + (0.06,) * (dim - 1)), rubber, jitter=0.2, seed=3,
+            formulation=formulation)
     r = sim.positions - sim.positions.mean(axis=0)
     if dim == 2:
         v = np.stack([-5.0 * r[:, 1] + 0.3, 5.0 * r[:, 0] + 0.1], axis=1)
@@ -94,7 +95,9 @@ def main():
         print(json.dumps(rec), flush=True)
         records.append(rec)
 
-    for name, kw in schemes.items():
+    # the total-Lagrangian formulation of solids (docs/design.md §12) with the default scheme
+    bodies = {**schemes, "lagrangian": {"formulation": "lagrangian"}}
+    for name, kw in bodies.items():
         for dim, steps in ((2, 1000), (3, 300)):
             t0 = time.perf_counter()
             dP, dL, sim = tumbling_body(dim, steps, **kw)

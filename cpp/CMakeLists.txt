@@ -8,6 +8,7 @@ add_library(mlsrk_core STATIC
   src/phase_field.cpp
   src/solver.cpp
   src/implicit_step.cpp
+  src/total_lagrangian.cpp
 )
 target_include_directories(mlsrk_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mlsrk_core PUBLIC Eigen3::Eigen)

@@ -66,17 +66,23 @@ int Solver<Dim>::add_material(const MaterialParams& m) {
 template <int Dim>
 void Solver<Dim>::add_particles(const std::vector<Vec<Dim>>& x, const std::vector<double>& V,
                                 const std::vector<Vec<Dim>>& u, int material, bool kinematic,
-                                const std::vector<Concentration>& c) {
+                                const std::vector<Concentration>& c, bool lagrangian) {
   if (material < 0 || material >= static_cast<int>(materials_.size()))
     throw std::invalid_argument("unknown material index " + std::to_string(material));
   if (!c.empty() && c.size() != x.size())
     throw std::invalid_argument("concentrations must have one row per particle");
   const MaterialParams& mat = materials_[material];
+  if (lagrangian && (mat.kind != MaterialKind::NeoHookean || mat.phases > 0))
+    throw std::invalid_argument(std::string("formulation \"lagrangian\" is for elastic solids: the material must be "
+                                            "NeoHookean, got ") + material_model(mat.kind).name +
+                                (mat.phases > 0 ? " mixture" : ""));
+  if (lagrangian && params_.implicit)
+    throw std::invalid_argument("formulation \"lagrangian\" needs time_integration \"explicit\"");
   for (size_t i = 0; i < x.size(); ++i) {
     const Concentration ci = c.empty() ? Concentration(Concentration::UnitX()) : c[i];
     // The initial concentrations set the rest density ρ⁰_rest = m / V0 (F_r = I at t = 0).
     const double rho = mat.phases > 0 ? mix_params(mat, materials_, ci).density : mat.density;
-    p_.append(domain_.wrap(x[i]), u[i], V[i], rho, material, kinematic, ci);
+    p_.append(domain_.wrap(x[i]), u[i], V[i], rho, material, kinematic, ci, lagrangian);
   }
 }
 
@@ -294,6 +300,13 @@ void Solver<Dim>::neighbor_pass() {
   rows_ = n + ghosts_.near;
   build_neighbor_list(grid_, wx_.data(), rows_, support, neighbors_);
   sort_neighbor_rows(neighbors_);  // the pair table finds mirrored entries by bisection
+  // Lagrangian bodies: their reference table (rebuilt only when their rows moved) and F
+  // from the current positions, before the volume pass reads V = V0 det F.
+  if (lagrangian_.update(p_, correction_params_, domain_)) {
+    if (partition_.active())
+      throw std::invalid_argument("formulation \"lagrangian\" runs in a single process, not distributed");
+    lagrangian_.deformation_gradients(p_, domain_);
+  }
 }
 
 template <int Dim>
@@ -471,13 +484,20 @@ void Solver<Dim>::stress_pass() {
   wsigma_.resize(static_cast<size_t>(total));
 #pragma omp parallel for schedule(static) if (parallel_items(total))
   for (Index k = 0; k < total; ++k) {
+    // A Lagrangian body's stress acts through its reference table alone (total_lagrangian.hpp):
+    // not on its current neighbours, nor through its wall images (walls hold it by the
+    // contact conditions).
+    const Index src = k < n ? k : ghosts_.source[k - n];
+    if (p_.lagrangian[src]) {
+      wsigma_[k].setZero();
+      continue;
+    }
     if (k < n) {
       wsigma_[k] = p_.sigma[k];
       continue;
     }
     // Mirrored stress plus the hydrostatic difference across the wall, ∇p = ρg
     // (Adami et al. 2012), so that a column at rest is in balance up to its first row.
-    const Index src = ghosts_.source[k - n];
     const double rho = p_.m[src] / p_.V[src];
     // Only the compressive side: a ghost above a particle (a ceiling) would otherwise
     // pull it up with a tension that no liquid has.
@@ -546,6 +566,15 @@ void Solver<Dim>::force_gather() {
     }
     force_[i] = f;
     lumped_[i] = mass;
+  }
+  if (lagrangian_.active()) {
+    // f_i = −Σ_j V0_j P_j ∇_X N_i(X_j) and the hourglass control (total_lagrangian.hpp)
+    std::vector<double> E(materials_.size());
+    for (size_t k = 0; k < materials_.size(); ++k) {
+      const MaterialParams& m = materials_[k];
+      E[k] = m.mu * (3.0 * m.lambda + 2.0 * m.mu) / (m.lambda + m.mu);
+    }
+    lagrangian_.add_forces(p_, domain_, correction_params_.a, params_.hourglass, E, force_);
   }
 }
 
@@ -727,6 +756,7 @@ void Solver<Dim>::deformation_pass(double dt) {
   // L_i = Σ_j u_j ⊗ ∇N_j(x_i) and u^h(x_i) = Σ_j N_j(x_i) u_j share one gather at x_i.
 #pragma omp parallel for schedule(static) if (parallel_rows(n))
   for (Index i = 0; i < n; ++i) {
+    if (p_.lagrangian[i]) continue;  // from the reference table below; F from the positions
     Mat<Dim> L = Mat<Dim>::Zero();
     Vec<Dim> uh = Vec<Dim>::Zero();
     Vec<Dim> pull = Vec<Dim>::Zero();  // the walls' share of u^h − u (advection_pass)
@@ -745,6 +775,7 @@ void Solver<Dim>::deformation_pass(double dt) {
       F = root_d<Dim>(std::abs(F.determinant())) * I;
     p_.F[i] = F;
   }
+  if (lagrangian_.active()) lagrangian_.velocity_gradients(p_, uh_, wall_pull_);
 }
 
 template <int Dim>

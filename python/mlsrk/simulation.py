@@ -16,6 +16,9 @@ from .materials import MODEL_CLASSES, Fluid, Mixture
 from .phase_field import PhaseField
 
 _MATERIAL_TYPES = (*MODEL_CLASSES, Mixture)
+#: sim.add(..., formulation=...): shape functions on the current positions ("updated") or
+#: on the reference positions ("lagrangian", total_lagrangian.hpp).
+FORMULATIONS = ("updated", "lagrangian")
 
 #: advance()/run() refuse to start when reaching `until` would take more time steps than
 #: this at the current stable step (a time step collapsed by a mistyped parameter).
@@ -457,7 +460,8 @@ class Simulation:
                 f"sets the step cfl*spacing/c; check its density and stiffness")
 
     def add(self, shape, material, *, velocity=None, jitter: float = 0.0, seed: int = 0,
-            kinematic: bool = False, concentration=None, name: str | None = None) -> ParticleGroup:
+            kinematic: bool = False, concentration=None, name: str | None = None,
+            formulation: str = "updated") -> ParticleGroup:
         """Fills `shape` (mlsrk.Box, Sphere, Cylinder, ...) with particles on the lattice of
         side `spacing` (jittered by up to jitter·spacing per axis) of `material`, with
         initial `velocity` (d numbers, or a function of positions (n, d) -> (n, d)).
@@ -467,6 +471,14 @@ class Simulation:
         all particles or a function of positions (n, d) -> (n, k); default: pure phase 0.
         The initial concentrations set each particle's rest density (F_r = I at start).
         name: how errors refer to this body (default "body K", K counted from 0).
+        formulation: "updated" (the default: shape functions on the current positions) or
+        "lagrangian" (total-Lagrangian: shape functions, neighbours and forces from the
+        positions at which the particles were added, so that a body stretched far beyond
+        its kernel support does not fracture; docs/design.md §12). "lagrangian" is for
+        mlsrk.NeoHookean bodies with explicit steps in a single process; the particles of
+        one material added with it form one reference body (clamps of that material
+        bond to it); its stress acts only within that body, other materials and walls
+        reach it through their own stress and the contact conditions.
 
         Refused: a shape reaching through a wall of the domain (particles outside it), a
         shape overlapping an earlier body by more than half a spacing (the overlap would
@@ -484,13 +496,15 @@ class Simulation:
             raise ValueError(f"shape {shape!r} holds no lattice point at spacing {self.spacing}")
         self._check_overlap(shape, x, name)
         return self.add_particles(x, V, material, velocity=velocity, kinematic=kinematic,
-                                  concentration=concentration, name=name, _shape=shape)
+                                  concentration=concentration, name=name, _shape=shape,
+                                  formulation=formulation)
 
     def add_particles(self, positions, volumes, material, *, velocity=None,
                       kinematic: bool = False, concentration=None,
-                      name: str | None = None, _shape=None) -> ParticleGroup:
+                      name: str | None = None, _shape=None,
+                      formulation: str = "updated") -> ParticleGroup:
         """Adds particles at given positions (n, d) with volumes (n,) or one number (m^d);
-        concentration as in add()."""
+        concentration and formulation as in add()."""
         if self._solver.steps > 0:
             raise ValueError("particles can only be added before the first step")
         name = self._group_name(name)
@@ -520,16 +534,34 @@ class Simulation:
             else:
                 u = np.broadcast_to(_validate.vector("velocity", velocity, self.dim), x.shape).copy()
         kinematic = _validate.boolean("kinematic", kinematic)
+        lagrangian = self._lagrangian(formulation, material)
         self._check_inside_domain(x, name)
         self._check_memory(len(x), name)
         c = self._concentrations_for(material, concentration, x)
         k = self._material(material)
         first = self._solver.size
-        self._solver.add_particles(x, V, np.ascontiguousarray(u), k, bool(kinematic), c)
+        self._solver.add_particles(x, V, np.ascontiguousarray(u), k, bool(kinematic), c, lagrangian)
         group = ParticleGroup(np.arange(first, first + len(x)), k, name, _shape)
         self._groups.append(group)
         self._scene_checked = False
         return group
+
+    def _lagrangian(self, formulation, material) -> bool:
+        """Whether `formulation` (validated) asks for the total-Lagrangian formulation, and
+        whether this scene allows it (total_lagrangian.hpp)."""
+        _validate.choice("formulation", formulation, FORMULATIONS)
+        if formulation != "lagrangian":
+            return False
+        if type(material) is not _materials.NeoHookean:
+            raise ValueError(f"formulation='lagrangian' is for elastic solids: material must be "
+                             f"an mlsrk.NeoHookean, got {type(material).__name__}")
+        if self.params.time_integration == "implicit":
+            raise ValueError("formulation='lagrangian' needs time_integration='explicit', got "
+                             "time_integration='implicit'")
+        if self.comm is not None:
+            raise ValueError("formulation='lagrangian' runs in one process: Simulation(comm=...) "
+                             f"has {self.comm.Get_size()}")
+        return True
 
     def set_hydrostatic(self, group: ParticleGroup | None = None) -> None:
         """Starts fluid particles (of `group`, or all) in hydrostatic equilibrium under

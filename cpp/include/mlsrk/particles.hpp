@@ -29,13 +29,18 @@ struct ParticleData {
   std::vector<Mat<Dim>> L;       // velocity gradient ∂u_α/∂x_β of the last step
   std::vector<std::int32_t> material;
   std::vector<std::uint8_t> kinematic;  // 1: moves with its prescribed velocity (clamps, drivers)
+  std::vector<std::uint8_t> lagrangian;  // 1: total-Lagrangian formulation (total_lagrangian.hpp)
+  std::vector<Vec<Dim>> X;       // reference position (where the particle was added)
   std::vector<Index> id;         // index at creation; storage order changes on reordering
 
   Index size() const { return static_cast<Index>(x.size()); }
 
   void append(const Vec<Dim>& xi, const Vec<Dim>& ui, double Vi, double rho, std::int32_t mat,
-              bool is_kinematic = false, const Concentration& ci = Concentration::UnitX()) {
+              bool is_kinematic = false, const Concentration& ci = Concentration::UnitX(),
+              bool is_lagrangian = false) {
     kinematic.push_back(is_kinematic ? 1 : 0);
+    lagrangian.push_back(is_lagrangian ? 1 : 0);
+    X.push_back(xi);
     id.push_back(size());
     x.push_back(xi);
     u.push_back(ui);
@@ -95,6 +100,8 @@ void for_each_field(P& p, F&& f) {
   f(ParticleFieldInfo{"mixing_J", "", S::Scalar, "1", "det F_r = ρ⁰_rest/ρ_rest(c), mixing volume ratio (1 unmixed)"}, p.Jr);
   f(ParticleFieldInfo{"concentrations", "concentration", S::Phases, "1", "phase fractions c (Σ c = 1; e_0 when unmixed)", true, mixture}, p.c);
   f(ParticleFieldInfo{"density_reference", "", S::Scalar, "1", "number-density reference ref of a fluid particle (0: set at the next step; number_density.hpp)"}, p.nd_ref);
+  f(ParticleFieldInfo{"lagrangian", "", S::Scalar, "", "1: total-Lagrangian formulation, forces from the reference configuration (sim.add(..., formulation=\"lagrangian\"); total_lagrangian.hpp)"}, p.lagrangian);
+  f(ParticleFieldInfo{"reference_positions", "", S::Vector, "m", "reference position X, where the particle was added (the total-Lagrangian formulation's configuration)"}, p.X);
 }
 
 template <int Dim>

@@ -21,6 +21,7 @@
 #include "mlsrk/particles.hpp"
 #include "mlsrk/phase_field.hpp"
 #include "mlsrk/solver_params.hpp"
+#include "mlsrk/total_lagrangian.hpp"
 #include "mlsrk/wall_ghosts.hpp"
 
 namespace mlsrk {
@@ -59,9 +60,11 @@ class Solver {
   Solver(const SolverParams& params, const PeriodicBox<Dim>& domain, const Vec<Dim>& gravity);
 
   int add_material(const MaterialParams& m);
+  // lagrangian: the total-Lagrangian formulation (total_lagrangian.hpp), for elastic
+  // solids (NeoHookean) with explicit steps in a single-process run.
   void add_particles(const std::vector<Vec<Dim>>& x, const std::vector<double>& V,
                      const std::vector<Vec<Dim>>& u, int material, bool kinematic = false,
-                     const std::vector<Concentration>& c = {});
+                     const std::vector<Concentration>& c = {}, bool lagrangian = false);
   int add_collider(const Collider<Dim>& c);
   void set_walls(bool enabled, Contact contact, double friction);
   // Cahn–Hilliard evolution of the concentrations of every particle (phase_field.hpp).
@@ -200,6 +203,7 @@ class Solver {
   NeighborList neighbors_;
   CorrectionCache<Dim> cache_;
   PairTable<Dim> pairs_;
+  TotalLagrangian<Dim> lagrangian_;  // reference-configuration table of the Lagrangian bodies
   double nd_C_ = 1.0, nd_kappa_ = 1.0;  // C and κ of number_density.hpp
   std::vector<double> nd_dwr_;        // per neighbor-list entry of a fluid row: W'(r)/r (number_density.hpp)
   std::vector<std::uint8_t> wfluid_;  // per row incl. ghosts: 1 for a fluid (the pair forces')

@@ -129,7 +129,7 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def("add_material", &S::add_material, py::arg("material"))
       .def("add_particles",
            [](S& s, const DoubleArray& x, const DoubleArray& V, const DoubleArray& u, int mat,
-              bool kinematic, std::optional<DoubleArray> c) {
+              bool kinematic, std::optional<DoubleArray> c, bool lagrangian) {
              auto xs = points_from<Dim>(x, "positions");
              auto us = points_from<Dim>(u, "velocities");
              if (V.ndim() != 1 || V.shape(0) != static_cast<py::ssize_t>(xs.size()))
@@ -146,10 +146,11 @@ void bind_solver_dim(py::module_& m, const char* name) {
                for (size_t i = 0; i < xs.size(); ++i)
                  for (int k = 0; k < kMaxPhases; ++k) cs[i][k] = r(i, k);
              }
-             s.add_particles(xs, Vs, us, mat, kinematic, cs);
+             s.add_particles(xs, Vs, us, mat, kinematic, cs, lagrangian);
            },
            py::arg("positions"), py::arg("volumes"), py::arg("velocities"), py::arg("material"),
-           py::arg("kinematic") = false, py::arg("concentrations") = py::none())
+           py::arg("kinematic") = false, py::arg("concentrations") = py::none(),
+           py::arg("lagrangian") = false)
       .def("add_collider", &S::add_collider, py::arg("collider"))
       .def("set_phase_field", &S::set_phase_field, py::arg("params"))
       .def_property_readonly("phase_field_params", &S::phase_field_params)

@@ -1,0 +1,132 @@
+"""Large deformation without artificial fracture (issue 12 item 6, docs/design.md §12): the
+total-Lagrangian formulation (sim.add(..., formulation="lagrangian")) keeps a strip
+stretched to 3x in one piece with the analytic Neo-Hookean stress, gives the Saint-Venant
+torque of a twisted bar, conserves both momenta, reproduces an affine motion's F exactly,
+restarts bit for bit and validates its argument. The quick version of
+benchmarks/large_deformation.py."""
+import importlib.util
+import os
+import pathlib
+
+import numpy as np
+import pytest
+
+import mlsrk
+from mlsrk import _core
+
+_ROOT = pathlib.Path(__file__).parents[1] / "benchmarks"
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(name, _ROOT / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+bench = _load("large_deformation")
+conservation = _load("conservation")
+RUBBER = bench.RUBBER
+
+
+def test_strip_stretched_three_times_stays_whole_with_the_analytic_stress():
+    r = bench.strip("lagrangian", 0.005)
+    bench.print_strip(r)
+    assert r["failure"] is None and r["reached"] == 3.0
+    for w in r["rows"]:
+        assert w["gap"] < 1.1, f"stretch {w['stretch']}: a crack opened (gap {w['gap']:.2f})"
+        assert abs(w["sxx_err"]) < 0.05, f"stretch {w['stretch']}: σ_xx off by {w['sxx_err']:+.3f}"
+        assert abs(w["lateral_stretch"] / w["lateral_ref"] - 1) < 0.05
+        assert w["sxx_spread"] < 0.1, f"stretch {w['stretch']}: σ_xx spread {w['sxx_spread']:.3f}"
+
+
+def test_updated_strip_fractures():
+    """What the formulation fixes: the default scheme loses the strip's neighbours before
+    it reaches 1.5x (pieces > 1, stress gone)."""
+    r = bench.strip("updated", 0.005, stretches=(1.5,))
+    bench.print_strip(r)
+    assert r["failure"] is not None or r["rows"][0]["pieces"] > 1
+
+
+def test_bar_torque_and_full_turn():
+    r = bench.bar("lagrangian", 0.005, samples=8)
+    bench.print_bar(r)
+    assert r["failure"] is None and r["reached"] == pytest.approx(2 * np.pi)
+    assert 0.75 < r["value"] < 1.0, f"small-twist torque ratio {r['value']:.3f}"
+    for w in r["rows"]:
+        assert w["gap"] < 1.1 and w["min_J"] > 0.8
+
+
+@pytest.mark.parametrize("dim,steps", [(2, 400), (3, 60)])
+def test_lagrangian_body_keeps_momentum_and_angular_momentum(dim, steps):
+    dP, dL, sim = conservation.tumbling_body(dim, steps, formulation="lagrangian")
+    print(dim, dP, dL)
+    assert dP < 1e-12 and dL < 1e-12
+    assert sim.time * 5.0 > 0.01
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_affine_motion_gives_its_F(dim):
+    """F_i = Σ_j (x_j − x_i) ⊗ ∇_X N_j(X_i) reproduces an affine map x = A X + b exactly
+    (the linear-gradient correction), at every particle, the corners included."""
+    sim = mlsrk.Simulation(dim=dim, spacing=0.01, gravity=[0.0] * dim, walls=None)
+    sim.add(mlsrk.Box((0.0,) * dim, (0.06,) * dim), RUBBER, jitter=0.2, seed=1, formulation="lagrangian")
+    rng = np.random.default_rng(0)
+    A = np.eye(dim) + 0.4 * rng.standard_normal((dim, dim))
+    sim.positions[:] = sim.reference_positions @ A.T + 0.3
+    sim.internal_forces()  # rebuilds F from the positions
+    err = np.abs(sim.F - A).max()
+    print(dim, err)
+    assert err < 1e-12
+
+
+def _lagrangian_block(threads=1):
+    sim = mlsrk.Simulation(dim=2, spacing=0.01, domain=((0, 0), (0.3, 0.3)), walls="slip",
+                           threads=threads, reorder_interval=7)
+    sim.add(mlsrk.Box((0.05, 0.02), (0.15, 0.08)), RUBBER, velocity=(1.0, -0.5), jitter=0.1,
+            formulation="lagrangian")
+    return sim
+
+
+def test_restart_and_threads_are_bit_identical(tmp_path):
+    """Reference positions are state: a restart rebuilds the same reference table (also
+    after reorderings) and continues with the same bits; 2 threads give 1 thread's bits."""
+    ref = _lagrangian_block()
+    for _ in range(40):
+        ref.step()
+    saved = _lagrangian_block()
+    for _ in range(20):
+        saved.step()
+    path = saved.save_checkpoint(tmp_path / "c.h5")
+    back = _lagrangian_block()
+    back.load_checkpoint(path)
+    for _ in range(20):
+        back.step()
+    assert np.array_equal(back.positions, ref.positions)
+    assert np.array_equal(back.velocities, ref.velocities)
+    if _core.has_openmp and (os.cpu_count() or 1) >= 2:
+        saved = _core.get_parallel_thresholds()
+        _core.set_parallel_thresholds(0, 0)
+        try:
+            two = _lagrangian_block(threads=2)
+            for _ in range(40):
+                two.step()
+        finally:
+            _core.set_parallel_thresholds(*saved)
+            mlsrk.set_num_threads(os.cpu_count() or 1)
+        assert np.array_equal(two.positions, ref.positions)
+
+
+def test_formulation_is_validated():
+    sim = mlsrk.Simulation(dim=2, spacing=0.01)
+    box = mlsrk.Box((0, 0), (0.05, 0.05))
+    with pytest.raises(ValueError, match=r"formulation must be one of 'updated', 'lagrangian', got 'total'"):
+        sim.add(box, RUBBER, formulation="total")
+    with pytest.raises(ValueError, match=r"formulation='lagrangian' is for elastic solids.*got Fluid"):
+        sim.add(box, mlsrk.Fluid(density=1000.0, bulk_modulus=1e5), formulation="lagrangian")
+    with pytest.raises(ValueError, match=r"formulation='lagrangian' .*got VonMises"):
+        sim.add(box, mlsrk.VonMises(density=1000.0, youngs_modulus=1e5, poisson_ratio=0.3,
+                                    yield_stress=1e3), formulation="lagrangian")
+    implicit = mlsrk.Simulation(dim=2, spacing=0.01, time_integration="implicit")
+    with pytest.raises(ValueError, match=r"time_integration='explicit'"):
+        implicit.add(box, RUBBER, formulation="lagrangian")
