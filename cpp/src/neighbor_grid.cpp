@@ -60,27 +60,71 @@ void NeighborGrid<Dim>::build(const Vec<Dim>* points, Index count, double cell_s
     buckets = static_cast<Index>(dense_cells);
   }
 
-  // Counting sort of the points by bucket (stable: equal buckets keep index order).
+  // Counting sort of the points by bucket, stable (equal buckets keep index order), in
+  // parallel: each thread counts the points of its static block per bucket, a bucket's
+  // points are placed thread after thread, so the order is the serial one for any thread
+  // count (issue 13).
   std::vector<Index> bucket_of_point(static_cast<size_t>(count));
   std::vector<IVec<Dim>> cell_of_point;
   if (hashed_) cell_of_point.resize(static_cast<size_t>(count));
-#pragma omp parallel for schedule(static) if (parallel_items(count))
-  for (Index i = 0; i < count; ++i) {
-    const IVec<Dim> c = cell_of(box.wrap(points[i]));
-    bucket_of_point[i] = bucket_of(c);
-    if (hashed_) cell_of_point[i] = c;
-  }
   bucket_start_.assign(static_cast<size_t>(buckets) + 1, 0);
-  for (Index i = 0; i < count; ++i) ++bucket_start_[bucket_of_point[i] + 1];
-  for (Index b = 0; b < buckets; ++b) bucket_start_[b + 1] += bucket_start_[b];
   sorted_.resize(static_cast<size_t>(count));
   if (hashed_) sorted_cell_.resize(static_cast<size_t>(count));
   else sorted_cell_.clear();
-  std::vector<Index> fill(bucket_start_.begin(), bucket_start_.end() - 1);
-  for (Index i = 0; i < count; ++i) {
-    const Index s = fill[bucket_of_point[i]]++;
-    sorted_[s] = i;
-    if (hashed_) sorted_cell_[s] = cell_of_point[i];
+  std::vector<std::int32_t>& counts = thread_counts_;  // [thread][bucket], kept between builds
+  std::vector<Index> block_offset;
+#pragma omp parallel if (parallel_items(count))
+  {
+    int threads = 1, t = 0;
+#ifdef _OPENMP
+    threads = omp_get_num_threads();
+    t = omp_get_thread_num();
+#endif
+#pragma omp single
+    {
+      counts.assign(static_cast<size_t>(threads) * static_cast<size_t>(buckets), 0);
+      block_offset.assign(static_cast<size_t>(threads) + 1, 0);
+    }
+    const Index begin = count * t / threads, end = count * (t + 1) / threads;
+    std::int32_t* mine = counts.data() + static_cast<size_t>(t) * static_cast<size_t>(buckets);
+    for (Index i = begin; i < end; ++i) {
+      const IVec<Dim> c = cell_of(box.wrap(points[i]));
+      bucket_of_point[i] = bucket_of(c);
+      if (hashed_) cell_of_point[i] = c;
+      ++mine[bucket_of_point[i]];
+    }
+#pragma omp barrier
+    // Per bucket of this thread's block: each thread's offset within it (the counts of the
+    // threads before), then the bucket starts, a prefix sum over the blocks.
+    const Index b_begin = buckets * t / threads, b_end = buckets * (t + 1) / threads;
+    Index block_sum = 0;
+    for (Index b = b_begin; b < b_end; ++b) {
+      std::int32_t before = 0;
+      for (int u = 0; u < threads; ++u) {
+        std::int32_t& c = counts[static_cast<size_t>(u) * static_cast<size_t>(buckets) + b];
+        const std::int32_t here = c;
+        c = before;
+        before += here;
+      }
+      bucket_start_[b + 1] = before;
+      block_sum += before;
+    }
+    block_offset[t + 1] = block_sum;
+#pragma omp barrier
+#pragma omp single
+    for (int u = 0; u < threads; ++u) block_offset[u + 1] += block_offset[u];
+    Index run = block_offset[t];
+    for (Index b = b_begin; b < b_end; ++b) {
+      run += bucket_start_[b + 1];
+      bucket_start_[b + 1] = run;
+    }
+#pragma omp barrier
+    for (Index i = begin; i < end; ++i) {
+      const Index b = bucket_of_point[i];
+      const Index s = bucket_start_[b] + mine[b]++;
+      sorted_[s] = i;
+      if (hashed_) sorted_cell_[s] = cell_of_point[i];
+    }
   }
   sorted_x_.resize(static_cast<size_t>(count));
 #pragma omp parallel for schedule(static) if (parallel_items(count))
@@ -90,52 +134,12 @@ void NeighborGrid<Dim>::build(const Vec<Dim>* points, Index count, double cell_s
 template <int Dim>
 void build_neighbor_list(const NeighborGrid<Dim>& grid, const Vec<Dim>* queries, Index query_count,
                          double radius, NeighborList& out) {
-  // Row length of the previous build, to size the per-thread buffers once (the solver
-  // rebuilds every step with nearly the same counts).
-  const double previous_row = out.rows() > 0 ? static_cast<double>(out.nnz()) / out.rows() : 0.0;
-  out.offsets.assign(static_cast<size_t>(query_count) + 1, 0);
   // The support is open: pairs at exactly `radius` (a lattice's second ring when a = Δx)
   // have zero weight, and round-off must not let them in.
   radius *= 1.0 - 1e-9;
-  // One pass: each thread fills the rows of its static block into a buffer of its own;
-  // the blocks are then concatenated in row order, so the result is the same for any
-  // thread count.
-  std::vector<std::vector<std::int32_t>>& blocks = out.blocks;  // kept: no page faults per build
-  std::vector<Index> block_begin, block_used;
-#pragma omp parallel if (parallel_rows(query_count))
-  {
-    int threads = 1, t = 0;
-#ifdef _OPENMP
-    threads = omp_get_num_threads();
-    t = omp_get_thread_num();
-#endif
-#pragma omp single
-    {
-      if (blocks.size() < static_cast<size_t>(threads)) blocks.resize(static_cast<size_t>(threads));
-      block_begin.assign(static_cast<size_t>(threads) + 1, 0);
-      block_used.assign(static_cast<size_t>(threads), 0);
-    }
-    const Index begin = query_count * t / threads, end = query_count * (t + 1) / threads;
-    auto& local = blocks[t];
-    const size_t expected = static_cast<size_t>(1.1 * previous_row * static_cast<double>(end - begin)) + 64;
-    if (local.size() < expected) local.resize(expected);
-    size_t used = 0;
-    for (Index i = begin; i < end; ++i) {
-      grid.append_near(queries[i], radius, local, used);
-      out.offsets[i + 1] = static_cast<Index>(used);
-    }
-    const size_t filled = used;
-    block_used[t] = static_cast<Index>(filled);
-#pragma omp barrier
-#pragma omp single
-    {
-      for (int b = 0; b < threads; ++b)
-        block_begin[b + 1] = block_begin[b] + block_used[b];
-      out.indices.resize(static_cast<size_t>(block_begin[threads]));
-    }
-    for (Index i = begin; i < end; ++i) out.offsets[i + 1] += block_begin[t];
-    std::copy(local.begin(), local.begin() + static_cast<std::ptrdiff_t>(filled), out.indices.begin() + block_begin[t]);
-  }
+  fill_neighbor_rows(query_count, out, [&](Index i, std::vector<std::int32_t>& buf, size_t& used) {
+    grid.append_near(queries[i], radius, buf, used);
+  });
 }
 
 template class NeighborGrid<2>;

@@ -15,6 +15,7 @@
 #include "mlsrk/material.hpp"
 #include "mlsrk/mixture.hpp"
 #include "mlsrk/neighbor_grid.hpp"
+#include "mlsrk/neighbor_skin.hpp"
 #include "mlsrk/number_density.hpp"
 #include "mlsrk/pair_table.hpp"
 #include "mlsrk/partition.hpp"
@@ -106,6 +107,9 @@ class Solver {
   bool has_plastic() const { return plastic_; }
   bool has_mixture() const { return mixed_; }
   const NeighborList& neighbors() const { return neighbors_; }
+  // Neighbor lists built from the grid / reused from the skin's candidates (neighbor_skin.hpp).
+  Index neighbor_builds() const { return neighbor_builds_; }
+  Index neighbor_reuses() const { return neighbor_reuses_; }
   Index ghost_count() const { return ghosts_.size(); }
   double time() const { return time_; }
   void set_time(double t) { time_ = t; }
@@ -113,6 +117,10 @@ class Solver {
   // Restoring a checkpoint: the step count decides when storage is reordered.
   void set_steps(Index s) { steps_ = s; }
   double last_dt() const { return last_dt_; }
+  // The bound the last step was taken under, before advance() shortened it to land on its
+  // `until`: implicit steps grow from it (stable_dt). 0 = no step yet. Checkpointed.
+  double step_bound() const { return step_bound_; }
+  void set_step_bound(double b) { step_bound_ = b; }
   // One piece of a domain-decomposed run (partition.hpp): rows [0, owned) are its own, the
   // global sums go through the callbacks, and storage is never reordered (the driver keeps
   // the owned rows first). A default Partition is the single-process solver.
@@ -120,12 +128,16 @@ class Solver {
   const Partition& partition() const { return partition_; }
   // Sets the particle count to n (new rows zero-initialized): the driver of a distributed
   // run then writes every state field through the views.
-  void resize_particles(Index n) { p_.resize(n); }
+  void resize_particles(Index n) {
+    p_.resize(n);
+    skin_.invalidate();
+  }
   // Keeps the particles of storage rows `rows`, in that order (the driver's migration).
   void select_particles(const std::vector<Index>& rows) {
     for (Index r : rows)
       if (r < 0 || r >= p_.size()) throw std::out_of_range("select_particles: row out of range");
     p_.select(rows);
+    skin_.invalidate();
   }
   // The runaway check of step(dt ≤ 0), for a step size chosen elsewhere (a global Δt).
   void check_time_step(double dt) const { check_dt(dt); }
@@ -148,8 +160,9 @@ class Solver {
   void boundary_pass(double dt);
   // 3b. time_integration = "implicit": the stiff stress increment solved for (implicit_step.hpp)
   void implicit_pass(double dt);
-  void stiff_coefficients(double dt);
-  void conserve_implicit_momentum();  // the residual's net momentum removed per body  // the tangents of implicit_step.hpp per work row
+  // The tangents of implicit_step.hpp per work row, their stiff parts scaled by θ.
+  void stiff_coefficients(double dt, double theta);
+  void conserve_implicit_momentum();  // the residual's net momentum removed per body
   // F(u) of implicit_step.hpp (1) for the velocities of every work row.
   void stiff_force(const std::vector<Vec<Dim>>& wvel, double dt, std::vector<Vec<Dim>>& out);
   // 6. velocity gradient, interpolated velocity, F update; F_r from c, return mapping
@@ -165,6 +178,7 @@ class Solver {
   void shifting_velocities(double dt);  // u_s into shift_ (zero unless params_.shifting > 0)
   void check_pass();
   void check_dt(double dt) const;  // throws DivergenceError when Δt collapses
+  double take_step(double dt, double bound);  // step(dt), recording the bound it was under
   // Throws DivergenceError naming the step and up to 10 particles for which bad(i) holds
   // ("<what> diverged at step …: k particle(s) with <state>, ids … . <advice>").
   template <class Bad>
@@ -201,6 +215,8 @@ class Solver {
 
   NeighborGrid<Dim> grid_;
   NeighborList neighbors_;
+  SkinNeighbors<Dim> skin_;
+  Index neighbor_builds_ = 0, neighbor_reuses_ = 0;
   CorrectionCache<Dim> cache_;
   PairTable<Dim> pairs_;
   TotalLagrangian<Dim> lagrangian_;  // reference-configuration table of the Lagrangian bodies
@@ -228,7 +244,7 @@ class Solver {
   PhaseField<Dim> phase_;
   Partition partition_;
 
-  double time_ = 0.0, last_dt_ = 0.0;
+  double time_ = 0.0, last_dt_ = 0.0, step_bound_ = 0.0;
   Index steps_ = 0;
   std::array<double, kPassCount> timings_{};
 };
