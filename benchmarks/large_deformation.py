@@ -14,14 +14,18 @@ Cases (Neo-Hookean rubber, E = 1e5 Pa, ν = 0.3, ρ = 1000 kg/m³, no gravity, n
   bar    3D bar L × b × b = 0.1 × 0.02 × 0.02 m clamped at x = 0, the other end's clamp
          turned about the bar's axis by one full turn (θ(t) = 2π smoothstep(t/T)). The
          torque in the middle half, T = Σ V (y σ_xz − z σ_xy)/ℓ, against Saint-Venant
-         T = G J θ/L (J = 0.1406 b⁴) at small twist, and lonely particles / pieces up to
-         the full turn.
+         T = G J θ/L (J = 0.1406 b⁴) at small twist, the same from the forces on the
+         turning clamp (Σ (y f_z − z f_y) of its particles: every internal force, the
+         hourglass control's too), and lonely particles / pieces / gap / bond stretch up
+         to the full turn.
 
 Both run once per formulation ("updated": the default current-configuration scheme;
 "updated-wide": the same with kernel_scale 2, a proxy for a larger or variable kernel
 radius; "lagrangian": sim.add(..., formulation="lagrangian"), docs/design.md §12).
 
-Writes benchmarks/out/large_deformation.json and large_deformation.png.
+Writes benchmarks/out/large_deformation.json, large_deformation.png (stress against stretch,
+torque against twist) and large_deformation_shapes.png (the strip at 3× and the bar at a full
+turn, coloured by stress).
 
     python benchmarks/large_deformation.py [--quick] [--formulations updated,lagrangian]
 """
@@ -100,6 +104,32 @@ def column_gaps(X: np.ndarray, x: np.ndarray, in_body: np.ndarray, dx: float) ->
     return float(gaps.max() / gaps.mean())
 
 
+def reference_bonds(X: np.ndarray, support: float) -> np.ndarray:
+    """Pairs (i < j) within `support` of each other in the reference configuration X."""
+    pairs = []
+    for lo in range(0, len(X), 512):
+        d2 = ((X[lo:lo + 512, None, :] - X[None, :, :]) ** 2).sum(-1)
+        a, b = np.nonzero(d2 < support * support)
+        keep = lo + a < b
+        pairs.append(np.stack([lo + a[keep], b[keep]], 1))
+    return np.concatenate(pairs)
+
+
+def bond_stretch(bonds: np.ndarray, X: np.ndarray, x: np.ndarray, F: np.ndarray) -> float:
+    """The largest |x_j − x_i| / |½(F_i + F_j)(X_j − X_i)| over the reference bonds: ~1 while
+    the particles follow the deformation gradient they carry, ≫ 1 across an opened crack."""
+    i, j = bonds[:, 0], bonds[:, 1]
+    pred = np.einsum("nab,nb->na", 0.5 * (F[i] + F[j]), X[j] - X[i])
+    return float((np.linalg.norm(x[j] - x[i], axis=1) / np.linalg.norm(pred, axis=1)).max())
+
+
+def _by_id(sim, values):
+    """A per-particle array of the storage order, indexed by particle id."""
+    out = np.empty_like(values)
+    out[sim.ids] = values
+    return out
+
+
 def _simulation(formulation: str, dim: int, dx: float):
     """"updated-wide" is the updated scheme with kernel_scale 2: a proxy for a kernel radius
     that grows with the stretch (twice the support everywhere, 2^d times the neighbours)."""
@@ -121,15 +151,18 @@ def strip(formulation: str, dx: float, speed: float = 0.2, length: float = 0.1,
     sim = _simulation(formulation, 2, dx)
     body = _add(sim, mlsrk.Box((0, 0), (length, height)), None, False, formulation)
     _add(sim, mlsrk.Box((-3 * dx, 0), (0, height)), None, True, formulation)
-    _add(sim, mlsrk.Box((length, 0), (length + 3 * dx, height)), (speed, 0.0), True, formulation)
+    puller = _add(sim, mlsrk.Box((length, 0), (length + 3 * dx, height)), (speed, 0.0), True, formulation)
     X = np.empty((sim.num_particles, 2))
     X[sim.ids] = sim.positions
     in_body = np.zeros(sim.num_particles, bool)
     in_body[body.ids] = True
+    is_puller = np.zeros(sim.num_particles, bool)
+    is_puller[puller.ids] = True
     middle = in_body & (X[:, 0] > length / 3) & (X[:, 0] < 2 * length / 3)
     support = 2.0 * sim.params.kernel_scale * dx
+    bonds = reference_bonds(X, support)
     rows, t0, wall0 = [], 0.0, time.perf_counter()
-    failure = None
+    failure, shape = None, None
     for s in stretches:
         until = (s - 1.0) * length / speed
         try:
@@ -141,14 +174,21 @@ def strip(formulation: str, dx: float, speed: float = 0.2, length: float = 0.1,
         x[sim.ids] = sim.positions
         sig = np.empty((sim.num_particles, 2, 2))
         sig[sim.ids] = sim.stress
+        F = _by_id(sim, np.array(sim.F))
+        # the clamp's pull: minus the internal force on its particles (the body's on it)
+        pull = -float(_by_id(sim, sim.internal_forces())[is_puller, 0].sum())
         count, pieces = neighbour_graph(x, support)
         # local stretch: least-squares slope of x(X) over the middle third; lateral: of y(Y)
         lam = np.polyfit(X[middle, 0], x[middle, 0], 1)[0]
         lam2 = np.polyfit(X[middle, 1], x[middle, 1], 1)[0]
         l2_ref, s_ref = uniaxial_plane_strain(lam)
         sxx = sig[middle][:, 0, 0]  # the stress view is column-major: [0, 0] is σ_xx either way
+        pull_ref = l2_ref * s_ref * height  # P_xx H, P_xx = J σ_xx / λ = λ2 σ_xx
+        shape = {"x": x[in_body], "value": sig[in_body][:, 0, 0], "stretch": s}
         rows.append({"stretch": s, "lonely": int((count[in_body] < 3).sum()), "pieces": pieces,
                      "gap": column_gaps(X, x, in_body, dx),
+                     "bond": bond_stretch(bonds, X, x, F),
+                     "pull": pull, "pull_ref": float(pull_ref), "pull_err": float(pull / pull_ref - 1.0),
                      "local_stretch": float(lam), "lateral_stretch": float(lam2),
                      "lateral_ref": float(l2_ref), "sxx_mean": float(sxx.mean()),
                      "sxx_ref": float(s_ref), "sxx_err": float(sxx.mean() / s_ref - 1.0),
@@ -158,7 +198,7 @@ def strip(formulation: str, dx: float, speed: float = 0.2, length: float = 0.1,
             "steps": sim.steps, "threads": 1, "wall_seconds": time.perf_counter() - wall0,
             "spacing": dx, "reached": rows[-1]["stretch"] if rows else 1.0, "failure": failure,
             "metric": "sxx_err at the last stretch", "value": rows[-1]["sxx_err"] if rows else None,
-            "rows": rows, "commit": commit()}
+            "rows": rows, "commit": commit(), "_shape": shape}
 
 
 # ---- the bar -------------------------------------------------------------------------------
@@ -179,6 +219,8 @@ def bar(formulation: str, dx: float, turn_time: float = 0.5, length: float = 0.1
     slab = in_body & (X[:, 0] > length / 4) & (X[:, 0] < 3 * length / 4)
     centre = np.array([0.5 * side, 0.5 * side])
     support = 2.0 * sim.params.kernel_scale * dx
+    bonds = reference_bonds(X, support)
+    shape = None
 
     def twist(t):  # θ(t) = 2π smoothstep(t/T): starts and ends at rest
         s = min(t / turn_time, 1.0)
@@ -217,41 +259,58 @@ def bar(formulation: str, dx: float, turn_time: float = 0.5, length: float = 0.1
         y, z = x[slab, 1] - centre[0], x[slab, 2] - centre[1]
         ell = x[slab, 0].max() - x[slab, 0].min() + dx
         torque = float((V[slab] * (y * sig[slab][:, 0, 2] - z * sig[slab][:, 0, 1])).sum() / ell)
+        # the turning clamp's torque about the axis: minus the internal forces on it
+        f = _by_id(sim, sim.internal_forces())[is_driver]
+        yd, zd = x[is_driver, 1] - centre[0], x[is_driver, 2] - centre[1]
+        clamp_torque = -float((yd * f[:, 2] - zd * f[:, 1]).sum())
+        F = _by_id(sim, np.array(sim.F))
         theta = twist(sim.time)
+        # σ_xθ on the deformed bar, for the picture
+        r_all = x[in_body, 1:] - centre
+        rr = np.maximum(np.linalg.norm(r_all, axis=1), 1e-12)
+        tau = (r_all[:, 0] * sig[in_body][:, 0, 2] - r_all[:, 1] * sig[in_body][:, 0, 1]) / rr
+        shape = {"x": x[in_body], "value": tau, "twist": float(theta)}
         rows.append({"twist": float(theta), "torque": torque,
                      "torque_ref": torsion_torque(theta, side, length),
+                     "clamp_torque": clamp_torque,
                      "lonely": int((count[in_body] < 4).sum()), "pieces": pieces,
-                     "gap": column_gaps(X, x, in_body, dx),
+                     "gap": column_gaps(X, x, in_body, dx), "bond": bond_stretch(bonds, X, x, F),
                      "min_J": float(np.linalg.det(sim.F[np.flatnonzero(in_body[sim.ids])]).min())})
     small = [r for r in rows if r["twist"] <= 0.5]
     ratio = float(np.mean([r["torque"] / r["torque_ref"] for r in small])) if small else None
+    clamp = float(np.mean([r["clamp_torque"] / r["torque_ref"] for r in small])) if small else None
     return {"case": "bar", "dim": 3, "formulation": formulation, "particles": n,
             "steps": sim.steps, "threads": 1, "wall_seconds": time.perf_counter() - wall0,
             "spacing": dx, "reached": rows[-1]["twist"] if rows else 0.0, "failure": failure,
             "metric": "torque / (G J θ / L) at twist ≤ 0.5 rad", "value": ratio,
-            "rows": rows, "commit": commit()}
+            "clamp_value": clamp, "rows": rows, "commit": commit(), "_shape": shape}
 
 
 def print_strip(r):
     print(f"\nstrip 2D, {r['formulation']}: {r['particles']} particles, {r['steps']} steps, "
           f"{r['wall_seconds']:.1f} s wall" + (f"; FAILED at {r['failure']}" if r["failure"] else ""))
-    print("  stretch  lonely  pieces    gap  local λ  lateral (ref)    σ_xx Pa (ref)        err    spread")
+    print("  stretch  lonely  pieces    gap    bond  local λ  lateral (ref)    σ_xx Pa (ref)        err    spread"
+          "  pull N/m (ref)      err")
     for w in r["rows"]:
-        print(f"  {w['stretch']:7.2f}  {w['lonely']:6d}  {w['pieces']:6d}  {w['gap']:5.2f}  {w['local_stretch']:7.3f}  "
+        print(f"  {w['stretch']:7.2f}  {w['lonely']:6d}  {w['pieces']:6d}  {w['gap']:5.2f}  {w['bond']:6.2f}  "
+              f"{w['local_stretch']:7.3f}  "
               f"{w['lateral_stretch']:.3f} ({w['lateral_ref']:.3f})  {w['sxx_mean']:9.0f} "
-              f"({w['sxx_ref']:9.0f})  {w['sxx_err']:+.3f}  {w['sxx_spread']:.3f}")
+              f"({w['sxx_ref']:9.0f})  {w['sxx_err']:+.3f}  {w['sxx_spread']:.3f}"
+              f"  {w['pull']:7.0f} ({w['pull_ref']:6.0f})  {w['pull_err']:+.3f}")
 
 
 def print_bar(r):
     print(f"\nbar 3D, {r['formulation']}: {r['particles']} particles, {r['steps']} steps, "
           f"{r['wall_seconds']:.1f} s wall" + (f"; FAILED at {r['failure']}" if r["failure"] else ""))
-    print("  twist rad  torque N·m  (G J θ/L)  ratio  lonely  pieces    gap  min det F")
+    print("  twist rad  torque N·m  (G J θ/L)  ratio  clamp ratio  lonely  pieces    gap    bond  min det F")
     for w in r["rows"]:
         print(f"  {w['twist']:9.3f}  {w['torque']:10.4g}  {w['torque_ref']:9.4g}  "
-              f"{w['torque'] / w['torque_ref']:5.3f}  {w['lonely']:6d}  {w['pieces']:6d}  "
-              f"{w['gap']:5.2f}  {w['min_J']:.3f}")
+              f"{w['torque'] / w['torque_ref']:5.3f}  {w['clamp_torque'] / w['torque_ref']:11.3f}  "
+              f"{w['lonely']:6d}  {w['pieces']:6d}  "
+              f"{w['gap']:5.2f}  {w['bond']:6.2f}  {w['min_J']:.3f}")
     if r["value"] is not None:
-        print(f"  small-twist torque ratio (θ ≤ 0.5 rad): {r['value']:.3f}")
+        print(f"  small-twist torque ratio (θ ≤ 0.5 rad): {r['value']:.3f} from the stress, "
+              f"{r['clamp_value']:.3f} from the clamp's forces")
 
 
 def plot(records, path):
@@ -276,6 +335,39 @@ def plot(records, path):
     ax2.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_shapes(records, path):
+    """The strip at its last stretch (σ_xx) and the bar at its last twist (σ_xθ) for each
+    formulation, as particles coloured by stress."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    shown = [r for r in records if r.get("_shape") is not None]
+    if not shown:
+        return
+    fig = plt.figure(figsize=(11, 2.6 * len(shown)))
+    for k, r in enumerate(shown):
+        sh = r["_shape"]
+        x, v = sh["x"], sh["value"] / 1e3
+        if r["case"] == "strip":
+            ax = fig.add_subplot(len(shown), 1, k + 1)
+            pts = ax.scatter(x[:, 0], x[:, 1], c=v, s=6, cmap="viridis")
+            ax.set_aspect("equal")
+            ax.set_title(f"strip, {r['formulation']}: stretch {sh['stretch']}×"
+                         + (f" (failed: {r['failure'][:60]})" if r["failure"] else ""), fontsize=9)
+            fig.colorbar(pts, ax=ax, label="σ_xx (kPa)", shrink=0.8)
+        else:
+            ax = fig.add_subplot(len(shown), 1, k + 1, projection="3d")
+            pts = ax.scatter(x[:, 0], x[:, 1], x[:, 2], c=v, s=4, cmap="coolwarm")
+            ax.set_box_aspect((5, 1, 1))
+            ax.set_title(f"bar, {r['formulation']}: twist {sh['twist']:.2f} rad"
+                         + (f" (failed: {r['failure'][:60]})" if r["failure"] else ""), fontsize=9)
+            fig.colorbar(pts, ax=ax, label="σ_xθ (kPa)", shrink=0.6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def main(argv=None) -> int:
@@ -295,8 +387,9 @@ def main(argv=None) -> int:
         if "bar" in cases:
             records.append(bar(f, 0.005 if args.quick else 0.0025))
             print_bar(records[-1])
-    path = write_json(f"{args.out}.json", records)
+    path = write_json(f"{args.out}.json", [{k: v for k, v in r.items() if k != "_shape"} for r in records])
     plot(records, os.path.join(OUT, f"{args.out}.png"))
+    plot_shapes(records, os.path.join(OUT, f"{args.out}_shapes.png"))
     print(f"\nwrote {path}")
     return 0
 

@@ -38,7 +38,7 @@ struct SolverParams {
   bool implicit = false;  // the table's time_integration: "explicit" (false) or "implicit"
   double implicit_tolerance = 1e-4;
   int implicit_max_iterations = 200;
-  double hourglass = 0.0;  // α of the total-Lagrangian hourglass control (total_lagrangian.hpp)
+  double hourglass = 10.0;  // α of the total-Lagrangian hourglass control (total_lagrangian.hpp)
 };
 
 // One row of the table. Numbers lie in [lo, hi] (an end open where marked; hi = ∞ for
@@ -147,11 +147,14 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
       {"implicit_max_iterations", &SolverParams::implicit_max_iterations, 1.0, inf, false, false, "",
        "conjugate-gradient iterations per implicit step; a step that has not reached "
        "implicit_tolerance by then stops the run with an error naming the step"},
-      {"hourglass", &SolverParams::hourglass, 0.0, inf, false, false, "1",
+      {"hourglass", &SolverParams::hourglass, 0.0, 100.0, false, false, "1",
        "α of the hourglass control of bodies added with formulation=\"lagrangian\": central "
        "pair forces α E V0_i V0_j W/|X_ij|² on the part of x_j − x_i that F_i (X_j − X_i) does "
        "not predict (Ganzenmüller 2015; zero for affine motions, both momenta kept; "
-       "total_lagrangian.hpp, docs/design.md §12). 0: off"},
+       "total_lagrangian.hpp, docs/design.md §12). 0: off (the strip's columns pair up, a "
+       "twisted bar loses 2/3 of its torque after 4 rad); 1–2 let a vibrating plate gain "
+       "energy; 10 (default) gives the plate period within 1.3 % of plane-strain FE; 300 is "
+       "unstable at the acoustic step"},
   };
   return table;
 }

@@ -139,11 +139,13 @@ def _zero_crossings(t: np.ndarray, y: np.ndarray) -> list:
 def oscillating_plate(cells_through_thickness: int = 5, *, v_f: float = 0.05,
                       t_end: float = 0.65, clamp_length: float = 0.25 * L_PLATE,
                       sample_interval: float = 0.002, blending: float = 0.995,
-                      threads: int | None = None, **sim_options) -> dict:
+                      threads: int | None = None, formulation: str = "updated",
+                      **sim_options) -> dict:
     """Runs the plate with `cells_through_thickness` particles across H (Δx = H/n) to
     `t_end` (s), sampling the tip every `sample_interval` s. v_f: V_f of the initial
     velocity. clamp_length: depth of the kinematic clamp left of x = 0 (m). blending: α_b
-    (see above). `sim_options` go to Simulation (kernel_scale, cfl, ...).
+    (see above). formulation: of the plate and its clamp, as in Simulation.add ("updated"
+    or "lagrangian"). `sim_options` go to Simulation (kernel_scale, cfl, hourglass, ...).
 
     Returns a dict with the tip history (t, tip_y), zero crossings, the period and its
     relative errors against thin-plate theory (error), the SPH value and the plane-strain
@@ -163,9 +165,9 @@ def oscillating_plate(cells_through_thickness: int = 5, *, v_f: float = 0.05,
     xp, Vp = sample_shape(Box((0.0, -0.5 * H), (L, 0.5 * H)), dx, origin=origin)
     xc, Vc = sample_shape(Box((-clamp_length, -0.5 * H), (0.0, 0.5 * H)), dx, origin=origin)
     keep = xc[:, 0] < 0.0
-    plate = sim.add_particles(xp, Vp, material,
+    plate = sim.add_particles(xp, Vp, material, formulation=formulation,
                               velocity=lambda x: np.stack([np.zeros(len(x)), v_f * c0 * mode_shape(x[:, 0])], 1))
-    sim.add_particles(xc[keep], Vc[keep], material, kinematic=True)
+    sim.add_particles(xc[keep], Vc[keep], material, kinematic=True, formulation=formulation)
     tip = xp[:, 0] > L - dx
     tip_ids = plate.ids[tip]
     y_rest = float(xp[tip, 1].mean())
@@ -210,7 +212,8 @@ def oscillating_plate(cells_through_thickness: int = 5, *, v_f: float = 0.05,
         "zero_crossings": zc, "peak_amplitudes": peaks,
         "energy_ratio": energy1 / energy0, "J_min": J_min, "J_max": J_max,
         "clamp_length": clamp_length,
-        "settings": {"kernel_scale": sim.params.kernel_scale, "blending": sim.params.blending,
+        "formulation": formulation,
+        "settings": {"kernel_scale": sim.params.kernel_scale, "hourglass": sim.params.hourglass, "blending": sim.params.blending,
                      "regularization": sim.params.regularization, "cfl": sim.params.cfl},
         "t": ts, "tip_y": ys, "timings": sim.timings,
     }
