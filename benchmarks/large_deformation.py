@@ -28,6 +28,7 @@ torque against twist) and large_deformation_shapes.png (the strip at 3× and the
 turn, coloured by stress).
 
     python benchmarks/large_deformation.py [--quick] [--formulations updated,lagrangian]
+        [--cases strip,bar] [--hourglass α] [--out NAME]
 """
 
 from __future__ import annotations
@@ -130,11 +131,12 @@ def _by_id(sim, values):
     return out
 
 
-def _simulation(formulation: str, dim: int, dx: float):
+def _simulation(formulation: str, dim: int, dx: float, **options):
     """"updated-wide" is the updated scheme with kernel_scale 2: a proxy for a kernel radius
-    that grows with the stretch (twice the support everywhere, 2^d times the neighbours)."""
+    that grows with the stretch (twice the support everywhere, 2^d times the neighbours).
+    options: further solver parameters (hourglass, ...)."""
     wide = {"kernel_scale": 2.0} if formulation == "updated-wide" else {}
-    return mlsrk.Simulation(dim=dim, spacing=dx, gravity=(0.0,) * dim, threads=1, **wide)
+    return mlsrk.Simulation(dim=dim, spacing=dx, gravity=(0.0,) * dim, threads=1, **wide, **options)
 
 
 def _add(sim, shape, velocity, kinematic, formulation):
@@ -147,8 +149,8 @@ RUBBER = mlsrk.NeoHookean(density=RHO, youngs_modulus=E, poisson_ratio=NU)
 
 # ---- the strip ----------------------------------------------------------------------------
 def strip(formulation: str, dx: float, speed: float = 0.2, length: float = 0.1,
-          height: float = 0.02, stretches=(1.1, 1.2, 1.3, 1.4, 1.5, 2.0, 2.5, 3.0)) -> dict:
-    sim = _simulation(formulation, 2, dx)
+          height: float = 0.02, stretches=(1.1, 1.2, 1.3, 1.4, 1.5, 2.0, 2.5, 3.0), **options) -> dict:
+    sim = _simulation(formulation, 2, dx, **options)
     body = _add(sim, mlsrk.Box((0, 0), (length, height)), None, False, formulation)
     _add(sim, mlsrk.Box((-3 * dx, 0), (0, height)), None, True, formulation)
     puller = _add(sim, mlsrk.Box((length, 0), (length + 3 * dx, height)), (speed, 0.0), True, formulation)
@@ -203,8 +205,8 @@ def strip(formulation: str, dx: float, speed: float = 0.2, length: float = 0.1,
 
 # ---- the bar -------------------------------------------------------------------------------
 def bar(formulation: str, dx: float, turn_time: float = 0.5, length: float = 0.1,
-        side: float = 0.02, samples: int = 16) -> dict:
-    sim = _simulation(formulation, 3, dx)
+        side: float = 0.02, samples: int = 16, **options) -> dict:
+    sim = _simulation(formulation, 3, dx, **options)
     body = _add(sim, mlsrk.Box((0, 0, 0), (length, side, side)), None, False, formulation)
     _add(sim, mlsrk.Box((-3 * dx, 0, 0), (0, side, side)), None, True, formulation)
     driver = _add(sim, mlsrk.Box((length, 0, 0), (length + 3 * dx, side, side)), None, True,
@@ -376,16 +378,19 @@ def main(argv=None) -> int:
     ap.add_argument("--formulations", default="updated,lagrangian")
     ap.add_argument("--cases", default="strip,bar")
     ap.add_argument("--out", default="large_deformation")
+    ap.add_argument("--hourglass", type=float, default=None,
+                    help="solver parameter hourglass (α) for every run (default: the solver's)")
     args = ap.parse_args(argv)
+    options = {} if args.hourglass is None else {"hourglass": args.hourglass}
     forms = args.formulations.split(",")
     cases = args.cases.split(",")
     records = []
     for f in forms:
         if "strip" in cases:
-            records.append(strip(f, 0.005 if args.quick else 0.0025))
+            records.append(strip(f, 0.005 if args.quick else 0.0025, **options))
             print_strip(records[-1])
         if "bar" in cases:
-            records.append(bar(f, 0.005 if args.quick else 0.0025))
+            records.append(bar(f, 0.005 if args.quick else 0.0025, **options))
             print_bar(records[-1])
     path = write_json(f"{args.out}.json", [{k: v for k, v in r.items() if k != "_shape"} for r in records])
     plot(records, os.path.join(OUT, f"{args.out}.png"))

@@ -34,10 +34,16 @@ def test_strip_stretched_three_times_stays_whole_with_the_analytic_stress():
     bench.print_strip(r)
     assert r["failure"] is None and r["reached"] == 3.0
     for w in r["rows"]:
-        assert w["gap"] < 1.1, f"stretch {w['stretch']}: a crack opened (gap {w['gap']:.2f})"
-        assert abs(w["sxx_err"]) < 0.05, f"stretch {w['stretch']}: σ_xx off by {w['sxx_err']:+.3f}"
-        assert abs(w["lateral_stretch"] / w["lateral_ref"] - 1) < 0.05
-        assert w["sxx_spread"] < 0.1, f"stretch {w['stretch']}: σ_xx spread {w['sxx_spread']:.3f}"
+        # measured at this resolution (α = 10): gap ≤ 1.01, bond ≤ 1.15, |σ_xx err| ≤ 0.004,
+        # lateral within 0.1 %, spread ≤ 0.032, clamp pull within 0.5–5 % (the early rows
+        # still ring from the start of the pull)
+        assert w["gap"] < 1.05, f"stretch {w['stretch']}: a crack opened (gap {w['gap']:.2f})"
+        assert w["bond"] < 1.25, f"stretch {w['stretch']}: a bond stretched {w['bond']:.2f}× its F"
+        assert abs(w["sxx_err"]) < 0.02, f"stretch {w['stretch']}: σ_xx off by {w['sxx_err']:+.3f}"
+        assert abs(w["lateral_stretch"] / w["lateral_ref"] - 1) < 0.01
+        assert w["sxx_spread"] < 0.05, f"stretch {w['stretch']}: σ_xx spread {w['sxx_spread']:.3f}"
+        if w["stretch"] >= 1.5:
+            assert abs(w["pull_err"]) < 0.04, f"stretch {w['stretch']}: clamp pull off by {w['pull_err']:+.3f}"
 
 
 def test_updated_strip_fractures():
@@ -48,13 +54,25 @@ def test_updated_strip_fractures():
     assert r["failure"] is not None or r["rows"][0]["pieces"] > 1
 
 
+def test_without_hourglass_control_the_strip_pairs_up():
+    """What the hourglass control (default α = 10) fixes: at α = 0 the columns of the
+    stretched strip pair up (zero-energy mode of nodal integration) and σ_xx is 5 % low."""
+    r = bench.strip("lagrangian", 0.005, stretches=(1.5,), hourglass=0.0)
+    bench.print_strip(r)
+    assert r["rows"][0]["gap"] > 1.15 and r["rows"][0]["sxx_err"] < -0.03
+
+
 def test_bar_torque_and_full_turn():
     r = bench.bar("lagrangian", 0.005, samples=8)
     bench.print_bar(r)
     assert r["failure"] is None and r["reached"] == pytest.approx(2 * np.pi)
-    assert 0.75 < r["value"] < 1.0, f"small-twist torque ratio {r['value']:.3f}"
+    # measured at 4 particles across: 0.903 from the stress at θ ≤ 0.5, 0.937 from the
+    # turning clamp's forces at the full turn (Saint-Venant G J θ / L)
+    assert 0.85 < r["value"] < 1.0, f"small-twist torque ratio {r['value']:.3f}"
+    last = r["rows"][-1]
+    assert 0.88 < last["clamp_torque"] / last["torque_ref"] < 1.0
     for w in r["rows"]:
-        assert w["gap"] < 1.1 and w["min_J"] > 0.8
+        assert w["gap"] < 1.05 and w["bond"] < 1.25 and w["min_J"] > 0.85
 
 
 @pytest.mark.parametrize("dim,steps", [(2, 400), (3, 60)])

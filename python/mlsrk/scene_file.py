@@ -51,6 +51,9 @@ parentheses)::
     seed = 0
     kinematic = false            # moves with its initial velocity forever
     concentration = [1, 0]       # Mixture materials: initial phase fractions (Σ = 1)
+    formulation = "updated"      # or "lagrangian": shape functions on the positions the
+                                 # particles start at (NeoHookean solids that stretch far;
+                                 # Simulation.add, docs/design.md §12)
 
     [[colliders]]                # obstacles
     shape = "sphere"             # plane (point, normal), box (lo, hi), sphere (center or
@@ -310,7 +313,8 @@ class Scene:
             try:
                 group = sim.add(b["shape"], self.materials[b["material"]], velocity=b["velocity"],
                                 jitter=b["jitter"], seed=b["seed"], kinematic=b["kinematic"],
-                                concentration=b["concentration"], name=b["key"])
+                                concentration=b["concentration"], name=b["key"],
+                                formulation=b["formulation"])
             except ValueError as e:
                 raise SceneError(self.file, b["key"], _strip(str(e), b["key"])) from None
             if b["hydrostatic"]:
@@ -591,6 +595,7 @@ def _shape(t: _Table, dim: int, base_dir: str, *, allow_mesh: bool, allow_plane:
 
 
 def _body(t: _Table, dim: int, materials: dict, file: str) -> dict:
+    from .simulation import FORMULATIONS
     mat = t.string("material")
     if mat not in materials:
         raise t.error("material", f"unknown material {mat!r}; the scene defines "
@@ -604,6 +609,7 @@ def _body(t: _Table, dim: int, materials: dict, file: str) -> dict:
         "jitter": t.number("jitter", 0.0, lo=0.0),
         "seed": t.number("seed", 0, integer=True, lo=0),
         "kinematic": t.boolean("kinematic", False),
+        "formulation": t.string("formulation", "updated", choices=FORMULATIONS),
     }
     if body["jitter"] >= 0.5:
         raise t.error("jitter", f"expected a number in [0, 0.5), got {body['jitter']!r}")

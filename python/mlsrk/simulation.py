@@ -471,14 +471,21 @@ class Simulation:
         all particles or a function of positions (n, d) -> (n, k); default: pure phase 0.
         The initial concentrations set each particle's rest density (F_r = I at start).
         name: how errors refer to this body (default "body K", K counted from 0).
-        formulation: "updated" (the default: shape functions on the current positions) or
-        "lagrangian" (total-Lagrangian: shape functions, neighbours and forces from the
-        positions at which the particles were added, so that a body stretched far beyond
-        its kernel support does not fracture; docs/design.md §12). "lagrangian" is for
-        mlsrk.NeoHookean bodies with explicit steps in a single process; the particles of
-        one material added with it form one reference body (clamps of that material
-        bond to it); its stress acts only within that body, other materials and walls
-        reach it through their own stress and the contact conditions.
+        formulation: "updated" (the default: shape functions and neighbours on the current
+        positions, every material) or "lagrangian" (total-Lagrangian: shape functions,
+        neighbours and forces from the positions at which the particles were added, F from
+        the current positions, f_i = −Σ_j V0_j P_j ∇_X N_i(X_j) with P the first Piola
+        stress; docs/design.md §12). A body stretched far beyond its kernel support keeps
+        every neighbour it started with: a strip pulled to 3× stays whole with the analytic
+        stress, where "updated" tears it apart by 1.2× (benchmarks/RESULTS.md). Zero-energy
+        modes are held by the solver parameter `hourglass` (default 10). Allowed only for
+        mlsrk.NeoHookean (not mixtures, not plastic or fluid materials: those need their
+        neighbours to change), with time_integration="explicit" and in one process; the
+        particles of one material added with it form one reference body (clamps of that
+        material added with it bond to it); no topology change (it cannot tear or merge),
+        and its stress acts only within that body: other bodies and walls reach it through
+        their own stress and the contact conditions, so two Lagrangian bodies pass through
+        each other.
 
         Refused: a shape reaching through a wall of the domain (particles outside it), a
         shape overlapping an earlier body by more than half a spacing (the overlap would
@@ -554,7 +561,8 @@ class Simulation:
             return False
         if type(material) is not _materials.NeoHookean:
             raise ValueError(f"formulation='lagrangian' is for elastic solids: material must be "
-                             f"an mlsrk.NeoHookean, got {type(material).__name__}")
+                             f"an mlsrk.NeoHookean, got {type(material).__name__} (use "
+                             f"formulation='updated' for it)")
         if self.params.time_integration == "implicit":
             raise ValueError("formulation='lagrangian' needs time_integration='explicit', got "
                              "time_integration='implicit'")
@@ -1060,7 +1068,9 @@ class Simulation:
 
     # ---- diagnostics -----------------------------------------------------------------
     def internal_forces(self) -> np.ndarray:
-        """f_i = −Σ_j σ_j ∇N_i(x_j) V_j at the current state (copy, storage order)."""
+        """f_i = −Σ_j σ_j ∇N_i(x_j) V_j at the current state (copy, storage order); for the
+        particles added with formulation="lagrangian", −Σ_j V0_j P_j ∇_X N_i(X_j) and the
+        hourglass control instead (docs/design.md §12)."""
         self._check_ready()
         self._solver.compute_forces()
         return np.array(self._solver.force)
