@@ -148,3 +148,38 @@ def test_formulation_is_validated():
     implicit = mlsrk.Simulation(dim=2, spacing=0.01, time_integration="implicit")
     with pytest.raises(ValueError, match=r"time_integration='explicit'"):
         implicit.add(box, RUBBER, formulation="lagrangian")
+
+
+_SCENE = """
+dim = 2
+spacing = 0.01
+end_time = 0.01
+[materials.rubber]
+type = "{kind}"
+density = 1000.0
+{params}
+[[bodies]]
+material = "rubber"
+shape = "box"
+lo = [0.1, 0.1]
+hi = [0.2, 0.2]
+formulation = "{formulation}"
+"""
+_RUBBER_KEYS = "youngs_modulus = 1e5\npoisson_ratio = 0.3"
+
+
+def test_scene_file_formulation_key():
+    from mlsrk.scene_file import SceneError, parse_scene
+    sim = parse_scene(_SCENE.format(kind="NeoHookean", params=_RUBBER_KEYS, formulation="lagrangian")).build()
+    assert sim.num_particles == 100 and np.all(np.asarray(sim.lagrangian) == 1)
+    with pytest.raises(SceneError, match=r"bodies\[0\]\.formulation: expected one of 'updated', 'lagrangian', got 'total'"):
+        parse_scene(_SCENE.format(kind="NeoHookean", params=_RUBBER_KEYS, formulation="total"))
+    with pytest.raises(SceneError, match=r"bodies\[0\]: formulation='lagrangian' is for elastic solids.*got Fluid"):
+        parse_scene(_SCENE.format(kind="Fluid", params="bulk_modulus = 1e5", formulation="lagrangian")).build()
+
+
+def test_hourglass_parameter_is_validated():
+    with pytest.raises(ValueError, match=r"hourglass"):
+        mlsrk.Simulation(dim=2, spacing=0.01, hourglass=300.0)
+    with pytest.raises(ValueError, match=r"hourglass"):
+        mlsrk.Simulation(dim=2, spacing=0.01, hourglass=-1.0)
