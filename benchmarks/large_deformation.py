@@ -124,6 +124,14 @@ def bond_stretch(bonds: np.ndarray, X: np.ndarray, x: np.ndarray, F: np.ndarray)
     return float((np.linalg.norm(x[j] - x[i], axis=1) / np.linalg.norm(pred, axis=1)).max())
 
 
+def roughness(bonds: np.ndarray, value: np.ndarray) -> float:
+    """Bond-to-bond roughness of a stress component over the reference bonds:
+    rms(s_j − s_i) / rms(s). A smooth field changes by its gradient over a spacing (a few
+    %); a noisy or cracked one by as much as its size (~1)."""
+    i, j = bonds[:, 0], bonds[:, 1]
+    return float(np.sqrt(np.mean((value[j] - value[i]) ** 2) / np.mean(value ** 2)))
+
+
 def _by_id(sim, values):
     """A per-particle array of the storage order, indexed by particle id."""
     out = np.empty_like(values)
@@ -163,6 +171,7 @@ def strip(formulation: str, dx: float, speed: float = 0.2, length: float = 0.1,
     middle = in_body & (X[:, 0] > length / 3) & (X[:, 0] < 2 * length / 3)
     support = 2.0 * sim.params.kernel_scale * dx
     bonds = reference_bonds(X, support)
+    body_bonds = bonds[in_body[bonds[:, 0]] & in_body[bonds[:, 1]]]
     rows, t0, wall0 = [], 0.0, time.perf_counter()
     failure, shape = None, None
     for s in stretches:
@@ -190,6 +199,7 @@ def strip(formulation: str, dx: float, speed: float = 0.2, length: float = 0.1,
         rows.append({"stretch": s, "lonely": int((count[in_body] < 3).sum()), "pieces": pieces,
                      "gap": column_gaps(X, x, in_body, dx),
                      "bond": bond_stretch(bonds, X, x, F),
+                     "rough": roughness(body_bonds, sig[:, 0, 0]),
                      "pull": pull, "pull_ref": float(pull_ref), "pull_err": float(pull / pull_ref - 1.0),
                      "local_stretch": float(lam), "lateral_stretch": float(lam2),
                      "lateral_ref": float(l2_ref), "sxx_mean": float(sxx.mean()),
@@ -222,6 +232,7 @@ def bar(formulation: str, dx: float, turn_time: float = 0.5, length: float = 0.1
     centre = np.array([0.5 * side, 0.5 * side])
     support = 2.0 * sim.params.kernel_scale * dx
     bonds = reference_bonds(X, support)
+    body_bonds = bonds[in_body[bonds[:, 0]] & in_body[bonds[:, 1]]]
     shape = None
 
     def twist(t):  # θ(t) = 2π smoothstep(t/T): starts and ends at rest
@@ -272,11 +283,14 @@ def bar(formulation: str, dx: float, turn_time: float = 0.5, length: float = 0.1
         rr = np.maximum(np.linalg.norm(r_all, axis=1), 1e-12)
         tau = (r_all[:, 0] * sig[in_body][:, 0, 2] - r_all[:, 1] * sig[in_body][:, 0, 1]) / rr
         shape = {"x": x[in_body], "value": tau, "twist": float(theta)}
+        tau_all = np.zeros(n)
+        tau_all[in_body] = tau
         rows.append({"twist": float(theta), "torque": torque,
                      "torque_ref": torsion_torque(theta, side, length),
                      "clamp_torque": clamp_torque,
                      "lonely": int((count[in_body] < 4).sum()), "pieces": pieces,
                      "gap": column_gaps(X, x, in_body, dx), "bond": bond_stretch(bonds, X, x, F),
+                     "rough": roughness(body_bonds, tau_all),
                      "min_J": float(np.linalg.det(sim.F[np.flatnonzero(in_body[sim.ids])]).min())})
     small = [r for r in rows if r["twist"] <= 0.5]
     ratio = float(np.mean([r["torque"] / r["torque_ref"] for r in small])) if small else None
@@ -291,10 +305,11 @@ def bar(formulation: str, dx: float, turn_time: float = 0.5, length: float = 0.1
 def print_strip(r):
     print(f"\nstrip 2D, {r['formulation']}: {r['particles']} particles, {r['steps']} steps, "
           f"{r['wall_seconds']:.1f} s wall" + (f"; FAILED at {r['failure']}" if r["failure"] else ""))
-    print("  stretch  lonely  pieces    gap    bond  local λ  lateral (ref)    σ_xx Pa (ref)        err    spread"
+    print("  stretch  lonely  pieces    gap    bond  rough  local λ  lateral (ref)    σ_xx Pa (ref)        err    spread"
           "  pull N/m (ref)      err")
     for w in r["rows"]:
         print(f"  {w['stretch']:7.2f}  {w['lonely']:6d}  {w['pieces']:6d}  {w['gap']:5.2f}  {w['bond']:6.2f}  "
+              f"{w['rough']:5.3f}  "
               f"{w['local_stretch']:7.3f}  "
               f"{w['lateral_stretch']:.3f} ({w['lateral_ref']:.3f})  {w['sxx_mean']:9.0f} "
               f"({w['sxx_ref']:9.0f})  {w['sxx_err']:+.3f}  {w['sxx_spread']:.3f}"
@@ -304,12 +319,12 @@ def print_strip(r):
 def print_bar(r):
     print(f"\nbar 3D, {r['formulation']}: {r['particles']} particles, {r['steps']} steps, "
           f"{r['wall_seconds']:.1f} s wall" + (f"; FAILED at {r['failure']}" if r["failure"] else ""))
-    print("  twist rad  torque N·m  (G J θ/L)  ratio  clamp ratio  lonely  pieces    gap    bond  min det F")
+    print("  twist rad  torque N·m  (G J θ/L)  ratio  clamp ratio  lonely  pieces    gap    bond  rough  min det F")
     for w in r["rows"]:
         print(f"  {w['twist']:9.3f}  {w['torque']:10.4g}  {w['torque_ref']:9.4g}  "
               f"{w['torque'] / w['torque_ref']:5.3f}  {w['clamp_torque'] / w['torque_ref']:11.3f}  "
               f"{w['lonely']:6d}  {w['pieces']:6d}  "
-              f"{w['gap']:5.2f}  {w['bond']:6.2f}  {w['min_J']:.3f}")
+              f"{w['gap']:5.2f}  {w['bond']:6.2f}  {w['rough']:5.3f}  {w['min_J']:.3f}")
     if r["value"] is not None:
         print(f"  small-twist torque ratio (θ ≤ 0.5 rad): {r['value']:.3f} from the stress, "
               f"{r['clamp_value']:.3f} from the clamp's forces")
@@ -349,24 +364,29 @@ def plot_shapes(records, path):
     shown = [r for r in records if r.get("_shape") is not None]
     if not shown:
         return
-    fig = plt.figure(figsize=(11, 2.6 * len(shown)))
-    for k, r in enumerate(shown):
+    strips = [r for r in shown if r["case"] == "strip"]
+    bars = [r for r in shown if r["case"] == "bar"]
+    rows = max(len(strips), len(bars))
+    fig = plt.figure(figsize=(13, 3.0 * rows))
+    grid = fig.add_gridspec(rows, 2, width_ratios=(1.6, 1.0))
+    for k, r in enumerate(strips):
         sh = r["_shape"]
         x, v = sh["x"], sh["value"] / 1e3
-        if r["case"] == "strip":
-            ax = fig.add_subplot(len(shown), 1, k + 1)
-            pts = ax.scatter(x[:, 0], x[:, 1], c=v, s=6, cmap="viridis")
-            ax.set_aspect("equal")
-            ax.set_title(f"strip, {r['formulation']}: stretch {sh['stretch']}×"
-                         + (f" (failed: {r['failure'][:60]})" if r["failure"] else ""), fontsize=9)
-            fig.colorbar(pts, ax=ax, label="σ_xx (kPa)", shrink=0.8)
-        else:
-            ax = fig.add_subplot(len(shown), 1, k + 1, projection="3d")
-            pts = ax.scatter(x[:, 0], x[:, 1], x[:, 2], c=v, s=4, cmap="coolwarm")
-            ax.set_box_aspect((5, 1, 1))
-            ax.set_title(f"bar, {r['formulation']}: twist {sh['twist']:.2f} rad"
-                         + (f" (failed: {r['failure'][:60]})" if r["failure"] else ""), fontsize=9)
-            fig.colorbar(pts, ax=ax, label="σ_xθ (kPa)", shrink=0.6)
+        ax = fig.add_subplot(grid[k, 0])
+        pts = ax.scatter(x[:, 0], x[:, 1], c=v, s=5, cmap="viridis")
+        ax.set_aspect("equal")
+        ax.set_title(f"strip, {r['formulation']}: stretch {sh['stretch']}×"
+                     + (f" (then diverged)" if r["failure"] else ""), fontsize=9)
+        fig.colorbar(pts, ax=ax, label="σ_xx (kPa)", orientation="horizontal", shrink=0.6, pad=0.25)
+    for k, r in enumerate(bars):
+        sh = r["_shape"]
+        x, v = sh["x"], sh["value"] / 1e3
+        ax = fig.add_subplot(grid[k, 1], projection="3d")
+        pts = ax.scatter(x[:, 0], x[:, 1], x[:, 2], c=v, s=4, cmap="coolwarm")
+        ax.set_box_aspect((5, 1, 1))
+        ax.set_title(f"bar, {r['formulation']}: twist {sh['twist']:.2f} rad"
+                     + (f" (then diverged)" if r["failure"] else ""), fontsize=9)
+        fig.colorbar(pts, ax=ax, label="σ_xθ (kPa)", shrink=0.6)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
