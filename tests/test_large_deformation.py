@@ -183,3 +183,24 @@ def test_hourglass_parameter_is_validated():
         mlsrk.Simulation(dim=2, spacing=0.01, hourglass=300.0)
     with pytest.raises(ValueError, match=r"hourglass"):
         mlsrk.Simulation(dim=2, spacing=0.01, hourglass=-1.0)
+
+
+@pytest.mark.parametrize("walls", ["slip", None])
+def test_skin_and_fresh_neighbor_lists_give_the_same_lagrangian_bits(walls):
+    """The Lagrangian update runs after either neighbour path of Solver::neighbor_pass (the
+    skin's filtered lists, the default, or a fresh build at neighbor_skin=0): a stretched,
+    moving body gives the same bits on both, and the skin path was reused."""
+    def run(skin):
+        domain = ((0, 0), (0.3, 0.3)) if walls else None
+        sim = mlsrk.Simulation(dim=2, spacing=0.01, domain=domain, walls=walls, gravity=(0.0, -9.81),
+                               threads=1, neighbor_skin=skin)
+        sim.add(mlsrk.Box((0.05, 0.05), (0.15, 0.09)), RUBBER, jitter=0.1, formulation="lagrangian",
+                velocity=lambda x: np.stack([5.0 * (x[:, 0] - 0.1), np.zeros(len(x))], 1))
+        for _ in range(60):
+            sim.step()
+        return sim
+    skin, fresh = run(0.2), run(0.0)
+    assert skin._solver.neighbor_reuses > 0 and fresh._solver.neighbor_reuses == 0
+    assert np.array_equal(skin.positions, fresh.positions)
+    assert np.array_equal(skin.velocities, fresh.velocities)
+    assert np.array_equal(np.asarray(skin.F), np.asarray(fresh.F))
