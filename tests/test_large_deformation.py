@@ -204,3 +204,31 @@ def test_skin_and_fresh_neighbor_lists_give_the_same_lagrangian_bits(walls):
     assert np.array_equal(skin.positions, fresh.positions)
     assert np.array_equal(skin.velocities, fresh.velocities)
     assert np.array_equal(np.asarray(skin.F), np.asarray(fresh.F))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_force_is_the_gradient_of_the_discrete_energy(dim):
+    """Without the hourglass control, f_i = −Σ_j V0_j P_j ∇_X N_i(X_j) is exactly −∂/∂x_i of
+    Σ_j V0_j ψ(F_j) (docs/design.md §12): central differences of sim.elastic_energy() on a
+    jittered body under a large non-affine deformation (measured: 1e-10 of max |f|)."""
+    sim = mlsrk.Simulation(dim=dim, spacing=0.01, gravity=[0.0] * dim, walls=None, hourglass=0.0,
+                           threads=1, reorder_interval=0)  # storage order fixed between calls
+    sim.add(mlsrk.Box((0.0,) * dim, (0.05,) + (0.04,) * (dim - 1)), RUBBER, jitter=0.2, seed=2,
+            formulation="lagrangian")
+    rng = np.random.default_rng(1)
+    A = np.eye(dim) + 0.3 * rng.standard_normal((dim, dim))
+    x0 = np.array(sim.reference_positions) @ A.T + 0.002 * rng.standard_normal((sim.num_particles, dim))
+    sim.positions[:] = x0
+    f = sim.internal_forces()
+    h, err = 1e-7, 0.0
+    for k in rng.choice(len(x0), 6, replace=False):
+        for d in range(dim):
+            energy = []
+            for s in (1.0, -1.0):
+                sim.positions[:] = x0
+                sim.positions[k, d] += s * h
+                sim.internal_forces()  # F from the positions
+                energy.append(sim.elastic_energy())
+            err = max(err, abs(-(energy[0] - energy[1]) / (2 * h) - f[k, d]) / np.abs(f).max())
+    print(dim, err)
+    assert err < 1e-7
