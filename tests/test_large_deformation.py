@@ -232,3 +232,19 @@ def test_force_is_the_gradient_of_the_discrete_energy(dim):
             err = max(err, abs(-(energy[0] - energy[1]) / (2 * h) - f[k, d]) / np.abs(f).max())
     print(dim, err)
     assert err < 1e-7
+
+
+def test_lagrangian_plate_period_against_plane_strain_fe():
+    """The oscillating plate (mlsrk.validation.oscillating_plate) with plate and clamp added
+    with formulation="lagrangian" at the default hourglass α = 10, 3 particles through the
+    thickness (~4 s). Measured: T = 0.2583 s, +1.31 % from the plane-strain FE 0.2550 s
+    (updated formulation: 0.2841 s, +11.4 %), energy 0.9971 of the start, J in 0.965–1.031.
+    Tolerances: within 3 % of FE, energy within 1 %, J in [0.9, 1.1] (α = 1 gains energy ×5,
+    α = 50 is 6 % short at n = 5)."""
+    from mlsrk.validation import oscillating_plate
+    r = oscillating_plate(3, formulation="lagrangian", threads=1)
+    print(f"T={r['period']:.4f} s ({r['error_vs_fe']:+.2%} vs FE) E1/E0={r['energy_ratio']:.4f} "
+          f"J {r['J_min']:.3f}-{r['J_max']:.3f}")
+    assert abs(r["error_vs_fe"]) < 0.03
+    assert abs(r["energy_ratio"] - 1.0) < 0.01
+    assert 0.9 < r["J_min"] and r["J_max"] < 1.1
