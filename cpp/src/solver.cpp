@@ -506,7 +506,6 @@ void Solver<Dim>::force_gather() {
   const Index n = p_.size();
   force_.resize(static_cast<size_t>(n));
   lumped_.resize(static_cast<size_t>(n));
-  const double inv_a = 1.0 / correction_params_.a;
   // f_i = −Σ_j σ_j ∇N_i(x_j) V_j (docs/design.md §2): ∇N_i(x_j) is the mirrored entry of
   // the pair table. Σ_i f_i = 0 because Σ_i ∇N_i(x_j) = 0, and Σ_i x_i × f_i = 0 because
   // Σ_i (x_i − x_j) ⊗ ∇N_i(x_j) = I and σ is symmetric.
@@ -522,31 +521,30 @@ void Solver<Dim>::force_gather() {
       f += fj;
       mass += pairs_.N[t] * wm_[j];
     }
-    if (params_.number_density) {
-      // f_i = −Σ_j (p_i V_i² + p_j V_j²) W'(r_ij) e_ij / (κ C) (number_density.hpp); a
-      // neighbor of another material takes the fluid particle's pressure.
-      // W'(r)/r comes from the volume pass for fluid rows (nd_dwr_), and is evaluated here
-      // for the rows of other materials next to a fluid.
-      const double Pi = wpair_[i], Vi2 = p_.V[i] * p_.V[i];
-      const bool fluid_i = wfluid_[i] != 0;
-      const double scale = 1.0 / (nd_kappa_ * nd_C_);
-      for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
-        const Index j = neighbors_.indices[s];
-        if (j == i) continue;
-        const bool fluid_j = wfluid_[j] != 0;
-        if (!fluid_i && !fluid_j) continue;
-        const double Pj = wpair_[j];
-        const double Vj2 = wV_[j] * wV_[j];
-        const double term = fluid_i && fluid_j ? Pi * Vi2 + Pj * Vj2 : (fluid_i ? Pi : Pj) * (Vi2 + Vj2);
-        if (term == 0.0) continue;
-        const Vec<Dim> d = domain_.displacement(wx_[j], p_.x[i]);  // x_i − x_j
-        const double dwr = fluid_i ? nd_dwr_[s] : radial_kernel_derivative_over_r(d.norm(), inv_a);
-        f -= (term * dwr * scale) * d;
-      }
-    }
+    if (params_.number_density)
+      for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s)
+        if (neighbors_.indices[s] != i) f += pair_pressure_force(i, s);
     force_[i] = f;
     lumped_[i] = mass;
   }
+}
+
+template <int Dim>
+Vec<Dim> Solver<Dim>::pair_pressure_force(Index i, Index s) const {
+  // f_i = −Σ_j (p_i V_i² + p_j V_j²) W'(r_ij) e_ij / (κ C) (number_density.hpp); a
+  // neighbor of another material takes the fluid particle's pressure.
+  // W'(r)/r comes from the volume pass for fluid rows (nd_dwr_), and is evaluated here
+  // for the rows of other materials next to a fluid.
+  const Index j = neighbors_.indices[s];
+  const bool fluid_i = wfluid_[i] != 0, fluid_j = wfluid_[j] != 0;
+  if (!fluid_i && !fluid_j) return Vec<Dim>::Zero();
+  const double Pi = wpair_[i], Vi2 = p_.V[i] * p_.V[i];
+  const double Pj = wpair_[j], Vj2 = wV_[j] * wV_[j];
+  const double term = fluid_i && fluid_j ? Pi * Vi2 + Pj * Vj2 : (fluid_i ? Pi : Pj) * (Vi2 + Vj2);
+  if (term == 0.0) return Vec<Dim>::Zero();
+  const Vec<Dim> d = domain_.displacement(wx_[j], p_.x[i]);  // x_i − x_j
+  const double dwr = fluid_i ? nd_dwr_[s] : radial_kernel_derivative_over_r(d.norm(), 1.0 / correction_params_.a);
+  return -(term * dwr * (1.0 / (nd_kappa_ * nd_C_))) * d;
 }
 
 template <int Dim>
@@ -572,18 +570,12 @@ void Solver<Dim>::momentum_pass(double dt) {
 
 template <int Dim>
 Vec<Dim> Solver<Dim>::constrain(const Vec<Dim>& x, Vec<Dim> v) const {
-  // The normal conditions only: Coulomb friction acts per contact patch (wall_friction).
+  // The normal conditions only: Coulomb friction acts per contact patch (coulomb_friction).
   const double contact = params_.contact_distance * params_.spacing;
   Vec<Dim> n;
-  for (auto c : colliders_) {
-    c.friction = 0.0;
+  for (const auto& c : colliders_)
     if (c.distance(x, n) < contact) v = c.apply(v, n);
-  }
-  if (walls_.enabled && walls_.distance(x, n) < contact) {
-    Collider<Dim> wall = walls_.as_collider();
-    wall.friction = 0.0;
-    v = wall.apply(v, n);
-  }
+  if (walls_.enabled && walls_.distance(x, n) < contact) v = walls_.as_collider().apply(v, n);
   return v;
 }
 
@@ -627,38 +619,71 @@ void Solver<Dim>::boundary_pass(double dt) {
     const double range = kKernelSupport * correction_params_.a;
     contact_id_.assign(static_cast<size_t>(n), -1);
     contact_normal_.resize(static_cast<size_t>(n));
-    impulse_.resize(static_cast<size_t>(n));
+    contact_impulse_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static) if (parallel_items(n))
     for (Index i = 0; i < n; ++i) {
       if (p_.kinematic[i]) continue;
       contact_id_[i] = nearest_obstacle(p_.x[i], range, contact_normal_[i]);
-      // What the obstacles gave this particle in this step: the momentum pass's internal
-      // force (Σ f over a body is the obstacles' push, its internal forces cancel) and the
-      // contact condition's impulse.
       const Vec<Dim> before = p_.u[i];
       p_.u[i] = constrain(p_.x[i], p_.u[i]);
-      impulse_[i] = p_.m[i] * ((p_.u[i] - before) + force_[i] * (dt / update_mass(i)));
+      contact_impulse_[i] = p_.m[i] * (p_.u[i] - before);
     }
-    coulomb_friction();
+    coulomb_friction(dt);
   }
   fill_ghosts_velocity();
 }
 
 template <int Dim>
-void Solver<Dim>::coulomb_friction() {
+void Solver<Dim>::obstacle_push() {
+  // An obstacle acts on the particles through its mirror ghosts (wall_ghosts.hpp). Ghost
+  // g's share of the internal forces on particle i is σ_i V_i ∇N_g(x_i) − σ_g V_g ∇N_i(x_g)
+  // (plus the pair pressure force between them): summed over every ghost it is Σ_i f_i
+  // exactly, because Σ_j ∇N_j(x_q) = 0 in every row (pair_table.hpp), so the bodies'
+  // internal forces cancel and what is left is what the obstacles deliver. Counted for
+  // the particles this piece owns, so that each pair counts once over the pieces.
+  const Index n = p_.size(), near = ghosts_.near, own = partition_.rows(n);
+  const int mats = static_cast<int>(materials_.size());
+  ghost_push_.assign(static_cast<size_t>(near * mats), Vec<Dim>::Zero());
+  auto rubs = [&](Index g) {
+    const int o = ghosts_.obstacle[g];
+    if (o >= 0) return colliders_[o].contact != Contact::Sticky && colliders_[o].friction > 0.0;
+    return walls_.contact != Contact::Sticky && walls_.friction > 0.0;
+  };
+#pragma omp parallel for schedule(static) if (parallel_items(near))
+  for (Index g = 0; g < near; ++g) {
+    if (!rubs(g)) continue;
+    const Index row = n + g;
+    for (Index t = neighbors_.offsets[row]; t < neighbors_.offsets[row + 1]; ++t) {
+      const Index i = neighbors_.indices[t];
+      if (i >= own || p_.kinematic[i]) continue;
+      const Index s = pairs_.mirror[t];  // the entry of row i for g
+      Vec<Dim> f = (wsigma_[i] * pairs_.G[s]) * wV_[i] - (wsigma_[row] * pairs_.G[t]) * wV_[row];
+      if (params_.number_density) f += pair_pressure_force(i, s);
+      // as momentum: the update divides the force by update_mass (1 when conservative)
+      ghost_push_[g * mats + p_.material[i]] += f * (p_.m[i] / update_mass(i));
+    }
+  }
+}
+
+template <int Dim>
+void Solver<Dim>::coulomb_friction(double dt) {
   // Coulomb friction per contact patch (a material touching one obstacle: a collider or
-  // one face of the domain): the patch's normal impulse J_n is what the obstacle actually
-  // delivered in this step, summed before it is rectified, and the friction impulse
-  // μ max(J_n, 0) is shared by the patch's contact particles in proportion to their mass,
-  // against each one's tangential velocity relative to the obstacle and at most stopping
-  // it. Per particle and rectified (before), the friction of a sliding elastic block
-  // depended on its height: 0.52–2.6 μg.
+  // one face of the domain), the same for walls and colliders. The patch's normal impulse
+  // J_n is what the obstacle delivered in this step, summed before it is rectified: its
+  // ghosts' push on the material (obstacle_push) and its contact conditions' impulses.
+  // The friction impulse μ max(J_n, 0) is shared by the patch's contact particles in
+  // proportion to their mass, against each one's tangential velocity relative to the
+  // obstacle and at most stopping it. Per particle and rectified, a sliding elastic
+  // block's friction depended on its height (0.52–2.6 μg); with J_n summed over the
+  // contact particles alone, a collider's friction carried only their weight (a block of
+  // 5–20 rows slowed at 0.4–0.1 μg, and balls slid instead of rolling).
   const Index n = p_.size();
+  const int colliders = static_cast<int>(colliders_.size());
   const int faces = walls_.enabled ? 2 * Dim : 0;
-  const int obstacles = static_cast<int>(colliders_.size()) + faces;
+  const int obstacles = colliders + faces;
   const int mats = static_cast<int>(materials_.size());
   auto friction_of = [&](int o) {
-    const bool wall = o >= static_cast<int>(colliders_.size());
+    const bool wall = o >= colliders;
     const Contact contact = wall ? walls_.contact : colliders_[o].contact;
     if (contact == Contact::Sticky) return 0.0;
     return wall ? walls_.friction : colliders_[o].friction;
@@ -666,32 +691,32 @@ void Solver<Dim>::coulomb_friction() {
   bool any = false;
   for (int o = 0; o < obstacles; ++o) any = any || friction_of(o) > 0.0;
   if (!any) return;
+  obstacle_push();
   // Serial sums in storage order: the same result for any thread count.
   std::vector<double> Jn(static_cast<size_t>(obstacles * mats), 0.0);
   std::vector<double> Mc(static_cast<size_t>(obstacles * mats), 0.0);
-  std::vector<double> touching(static_cast<size_t>(obstacles * mats), 0.0);
+  for (Index g = 0; g < ghosts_.near; ++g) {
+    const int o = ghosts_.obstacle[g];
+    const Vec<Dim>& nrm = ghosts_.normal[g];
+    for (int m = 0; m < mats; ++m) {
+      const Vec<Dim>& push = ghost_push_[g * mats + m];
+      if (o >= 0) {
+        Jn[o * mats + m] += push.dot(nrm) * dt;
+        continue;
+      }
+      // a wall image pushes each face it mirrors along that face's normal
+      for (int k = 0; k < Dim; ++k)
+        if (nrm[k] != 0.0) Jn[(colliders + 2 * k + (nrm[k] > 0.0 ? 0 : 1)) * mats + m] += push[k] * nrm[k] * dt;
+    }
+  }
   // A distributed run sums over its owned rows, then over the pieces (partition.hpp).
   const Index own = partition_.rows(n);
-  for (Index i = 0; i < own; ++i)
-    if (contact_id_[i] >= 0) touching[contact_id_[i] * mats + p_.material[i]] = 1.0;
-  partition_.global_max(touching);
   for (Index i = 0; i < own; ++i) {
-    if (p_.kinematic[i]) continue;
-    const int m = p_.material[i];
-    // A wall face is a plane: every particle of the material counts (the body's internal
-    // forces cancel in the sum). A collider's normal varies: only the particles in its
-    // range count.
-    for (int f = 0; f < faces; ++f) {
-      const int o = static_cast<int>(colliders_.size()) + f;
-      if (!(touching[o * mats + m] > 0.0)) continue;
-      const int axis = f / 2;
-      const double sign = f % 2 == 0 ? 1.0 : -1.0;
-      Jn[o * mats + m] += sign * impulse_[i][axis];
-    }
     const int o = contact_id_[i];
     if (o < 0) continue;
-    Mc[o * mats + m] += p_.m[i];
-    if (o < static_cast<int>(colliders_.size())) Jn[o * mats + m] += impulse_[i].dot(contact_normal_[i]);
+    const int key = o * mats + p_.material[i];
+    Mc[key] += p_.m[i];
+    Jn[key] += contact_impulse_[i].dot(contact_normal_[i]);
   }
   if (partition_.active()) {
     std::vector<double> buf;
@@ -707,7 +732,8 @@ void Solver<Dim>::coulomb_friction() {
     const double mu = friction_of(o);
     const int key = o * mats + p_.material[i];
     if (!(mu > 0.0) || !(Jn[key] > 0.0)) continue;
-    const Vec<Dim> vel = o < static_cast<int>(colliders_.size()) ? colliders_[o].velocity : Vec<Dim>::Zero();
+    // relative to the obstacle's surface (colliders translate; the walls are at rest)
+    const Vec<Dim> vel = o < colliders ? colliders_[o].velocity : Vec<Dim>::Zero();
     const Vec<Dim>& nrm = contact_normal_[i];
     const Vec<Dim> rel = p_.u[i] - vel;
     const Vec<Dim> vt = rel - rel.dot(nrm) * nrm;

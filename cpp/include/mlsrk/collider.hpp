@@ -1,7 +1,8 @@
 #pragma once
 // Colliders given by signed distance (negative inside the obstacle), static or moving
 // with a prescribed velocity, and the velocity conditions they impose on particles in
-// contact (docs/design.md §6, pass 6 of §9): sticky, slip, or separating, with Coulomb friction.
+// contact (docs/design.md §6, pass 6 of §9): sticky, slip, or separating. Their Coulomb
+// friction acts per contact patch (Solver::coulomb_friction), not here.
 #include <algorithm>
 #include <cmath>
 
@@ -17,7 +18,7 @@ template <int Dim>
 struct Collider {
   ColliderShape shape = ColliderShape::Plane;
   Contact contact = Contact::Separate;
-  double friction = 0.0;      // Coulomb coefficient μ
+  double friction = 0.0;      // Coulomb coefficient μ (per contact patch, coulomb_friction)
   bool inside_out = false;    // particles live inside the shape (a container)
   Vec<Dim> center = Vec<Dim>::Zero();    // plane point / box, sphere, cylinder center
   Vec<Dim> normal = Vec<Dim>::UnitY();   // plane normal (unit)
@@ -80,19 +81,15 @@ struct Collider {
     return phi;
   }
 
-  // Imposes the contact condition on velocity u of a particle at contact normal n.
+  // Imposes the normal contact condition on velocity u of a particle at contact normal n
+  // (frictionless: per particle, a friction from the particle's own normal velocity
+  // ignores the body's weight, which the obstacle carries through the mirror ghosts).
   Vec<Dim> apply(const Vec<Dim>& u, const Vec<Dim>& n) const {
     if (contact == Contact::Sticky) return velocity;
-    Vec<Dim> rel = u - velocity;
+    const Vec<Dim> rel = u - velocity;
     const double vn = rel.dot(n);
     if (contact == Contact::Separate && vn >= 0.0) return u;  // moving away: free
-    Vec<Dim> vt = rel - vn * n;
-    if (friction > 0.0 && vn < 0.0) {
-      // Coulomb: the tangential speed drops by μ|v_n|, not below zero.
-      const double t = vt.norm();
-      vt = t > friction * -vn ? Vec<Dim>(vt * (1.0 - friction * -vn / t)) : Vec<Dim>(Vec<Dim>::Zero());
-    }
-    return velocity + vt;
+    return velocity + (rel - vn * n);
   }
 
   void advance(double dt) { center += velocity * dt; }
@@ -147,8 +144,7 @@ struct DomainWalls {
   }
   Collider<Dim> as_collider() const {
     Collider<Dim> c;
-    c.contact = contact;
-    c.friction = friction;
+    c.contact = contact;  // the friction is the walls' patches' (coulomb_friction)
     return c;
   }
 };

@@ -173,7 +173,12 @@ class Solver {
   // Index of the nearest obstacle within `range` of x (colliders, then the domain's wall
   // faces, 2 per axis) and its normal; −1 if none.
   int nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal) const;
-  void coulomb_friction();  // per contact patch, after the contact conditions
+  void coulomb_friction(double dt);  // per contact patch, after the contact conditions
+  // The push of every near ghost on the particles this piece owns, per their material,
+  // into ghost_push_ (only ghosts of obstacles with friction).
+  void obstacle_push();
+  // The number-density pair pressure force on particle i from the neighbor of its entry s.
+  Vec<Dim> pair_pressure_force(Index i, Index s) const;
 
   SolverParams params_;
   PeriodicBox<Dim> domain_;
@@ -205,9 +210,10 @@ class Solver {
   std::vector<std::uint8_t> wfluid_;  // per row incl. ghosts: 1 for a fluid (the pair forces')
   std::vector<double> nd_share_;  // per particle: share of its pressure through pair forces
   std::vector<Vec<Dim>> force_, uh_, shift_;
-  // boundary pass: nearest obstacle in range (−1: none), its normal, the obstacles' impulse
+  // boundary pass: nearest obstacle in range (−1: none), its normal, the contact
+  // condition's impulse; per near ghost × material, the ghost's push (obstacle_push)
   std::vector<int> contact_id_;
-  std::vector<Vec<Dim>> contact_normal_, impulse_;
+  std::vector<Vec<Dim>> contact_normal_, contact_impulse_, ghost_push_;
   std::vector<double> lumped_, pressure_, kernel_sum_, wpair_;  // wpair_: the pair pressure per work row
   std::vector<Vec<Dim>> filtered_, blend_, drift_, wall_blend_;
   std::vector<Vec<Dim>> wall_pull_;  // Σ over wall ghosts and kinematic g of N_g(x_i) (u_g − u_i)

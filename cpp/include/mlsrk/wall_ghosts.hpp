@@ -10,6 +10,8 @@
 // wall pushes back with the fluid's own pressure. Corners of the domain box get the
 // composite images. Images are rebuilt every step from the particles they mirror.
 // Images that would fall outside their obstacle (thin or small obstacles) are dropped.
+// Each image remembers its obstacle and normal, so that the push the obstacle gives the
+// particles can be summed per contact patch (Coulomb friction, Solver::coulomb_friction).
 #include <vector>
 #include "mlsrk/parallel.hpp"
 
@@ -25,6 +27,11 @@ struct WallGhosts {
   std::vector<Mat<Dim>> reflection; // R (orthogonal, symmetric for one reflection)
   std::vector<Vec<Dim>> wall_velocity;
   std::vector<std::uint8_t> sticky;
+  // The obstacle: a collider's index, or −1 for the domain's walls; and its normal into
+  // the particles' side: a collider's at the source particle, or for the walls ±1 along
+  // each axis whose face the image mirrors (two or three at the box's edges and corners).
+  std::vector<int> obstacle;
+  std::vector<Vec<Dim>> normal;
   // Ghosts [0, near) mirror particles within one support of the wall: only these can be
   // neighbors of real particles, so only these need a correction of their own.
   Index near = 0;
@@ -69,6 +76,8 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
     Mat<Dim> R;
     Vec<Dim> v;
     bool sticky, near;
+    int obstacle;
+    Vec<Dim> n;
   };
   // Calls emit(image) for every image of particle i, in a fixed order.
   auto images_of = [&](Index i, auto&& emit) {
@@ -88,17 +97,20 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
         ++count;
       }
       for (int subset = 1; subset < (1 << count); ++subset) {
-        Image im{xi, Mat<Dim>::Identity(), Vec<Dim>::Zero(), walls.contact == Contact::Sticky, true};
+        Image im{xi, Mat<Dim>::Identity(), Vec<Dim>::Zero(), walls.contact == Contact::Sticky, true,
+                 -1, Vec<Dim>::Zero()};
         for (int s = 0; s < count; ++s)
           if (subset & (1 << s)) {
             im.x[axes[s]] = mirror[s];
             im.R(axes[s], axes[s]) = -1.0;
             im.near = im.near && near_axis[s];
+            im.n[axes[s]] = mirror[s] < xi[axes[s]] ? 1.0 : -1.0;  // the low face's points up
           }
         emit(im);
       }
     }
-    for (const auto& c : colliders) {
+    for (size_t k = 0; k < colliders.size(); ++k) {
+      const Collider<Dim>& c = colliders[k];
       Vec<Dim> nrm;
       const double phi = c.distance(xi, nrm);
       if (phi >= range || phi < 0.0) continue;
@@ -110,7 +122,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       if (!(c.distance(xg, n_ghost) < 0.0)) continue;
       Image im{domain.wrap(xg),
                Mat<Dim>(Mat<Dim>::Identity() - 2.0 * nrm * nrm.transpose()), c.velocity,
-               c.contact == Contact::Sticky, phi < support};
+               c.contact == Contact::Sticky, phi < support, static_cast<int>(k), nrm};
       emit(im);
     }
   };
@@ -135,6 +147,8 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
   reflection.resize(static_cast<size_t>(total));
   wall_velocity.resize(static_cast<size_t>(total));
   sticky.resize(static_cast<size_t>(total));
+  obstacle.resize(static_cast<size_t>(total));
+  normal.resize(static_cast<size_t>(total));
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
     Index a = near_count[i], b = near + far_count[i];
@@ -145,6 +159,8 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       reflection[k] = im.R;
       wall_velocity[k] = im.v;
       sticky[k] = im.sticky ? 1 : 0;
+      obstacle[k] = im.obstacle;
+      normal[k] = im.n;
     });
   }
 }
