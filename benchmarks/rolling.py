@@ -59,7 +59,7 @@ def spin(x, u, m, dim):
 
 
 def run(mu, theta_deg=20.0, dim=2, radius=0.05, dx=0.005, until=0.3, contact="separate",
-        threads=1, youngs_modulus=5e6):
+        threads=1, youngs_modulus=5e6, **solver):
     """The body starts at rest touching the plane (its center R + dx/2 above it), at the
     top of a slope y = y0 − tanθ x (the plane's normal (sinθ, cosθ))."""
     theta = np.radians(theta_deg)
@@ -80,7 +80,7 @@ def run(mu, theta_deg=20.0, dim=2, radius=0.05, dx=0.005, until=0.3, contact="se
         plane = mlsrk.Plane(tuple(top), tuple(normal))
         center = tuple(x0)
         domain = ((0.0, 0.0), tuple(hi))
-    sim = mlsrk.Simulation(dim, dx, domain, walls="separate", threads=threads)
+    sim = mlsrk.Simulation(dim, dx, domain, walls="separate", threads=threads, **solver)
     sim.add_collider(plane, contact=contact, friction=mu)
     body = mlsrk.NeoHookean(density=1000.0, youngs_modulus=youngs_modulus, poisson_ratio=0.3)
     sim.add(mlsrk.Sphere(center, radius), body)

@@ -21,8 +21,7 @@ void Solver<Dim>::stiff_coefficients(double dt) {
   const double nd_scale = 1.0 / (nd_kappa_ * nd_C_);
   // tr L(u*) of the explicit update's velocity, the walls' images included.
   wvel_.resize(static_cast<size_t>(total));
-  for (Index k = 0; k < total; ++k)
-    wvel_[k] = k < n ? p_.u[k] : ghosts_.velocity(k - n, p_.u[ghosts_.source[k - n]]);
+  for (Index k = 0; k < total; ++k) wvel_[k] = k < n ? p_.u[k] : ghost_velocity(k - n);
   std::vector<double> divergence(static_cast<size_t>(n), 0.0);
 #pragma omp parallel for schedule(static) if (parallel_rows(n))
   for (Index i = 0; i < n; ++i) {

@@ -422,8 +422,23 @@ void Solver<Dim>::fill_ghosts_velocity() {
   const Index n = p_.size(), total = n + ghosts_.size();
   wu_.resize(static_cast<size_t>(total));
 #pragma omp parallel for schedule(static) if (parallel_items(total))
-  for (Index k = 0; k < total; ++k)
-    wu_[k] = k < n ? p_.u[k] : ghosts_.velocity(k - n, p_.u[ghosts_.source[k - n]]);
+  for (Index k = 0; k < total; ++k) wu_[k] = k < n ? p_.u[k] : ghost_velocity(k - n);
+}
+
+template <int Dim>
+Vec<Dim> Solver<Dim>::ghost_velocity(Index g) const {
+  // The mirror image of the source's velocity (wall_ghosts.hpp), and for a solid at a slip
+  // or separating obstacle the source's spin W = (L − Lᵀ)/2 carried on to the image point,
+  // W (x_g − x_s), instead of mirrored: the mirror of a rotation is the opposite rotation,
+  // so near an obstacle the interpolated gradient lost the spin, the rows there did not
+  // turn with the body and their shear held it still (a disc on a 20° slope with μ = 0.05
+  // spun at 0.1 of the rate its friction gives, and with μ = 0.4 it stuck instead of
+  // rolling). A fluid keeps the plain mirror: its free slip is zero vorticity at the wall.
+  const Index src = ghosts_.source[g];
+  const Vec<Dim> v = ghosts_.velocity(g, p_.u[src]);
+  if (ghosts_.sticky[g] || materials_[p_.material[src]].kind == MaterialKind::Fluid) return v;
+  const Mat<Dim> W = 0.5 * (p_.L[src] - p_.L[src].transpose());
+  return v + W * domain_.displacement(p_.x[src], ghosts_.x[g]);
 }
 
 template <int Dim>

@@ -200,6 +200,7 @@ class Solver {
   Mat<Dim> stress_F(Index i) const;  // the F whose stress a particle carries
   void fill_ghosts_volume();
   void fill_ghosts_velocity();
+  Vec<Dim> ghost_velocity(Index g) const;  // ghost g's velocity from its source's
 
   NeighborGrid<Dim> grid_;
   NeighborList neighbors_;
