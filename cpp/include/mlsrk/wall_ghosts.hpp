@@ -12,8 +12,12 @@
 // Images that would fall outside their obstacle (thin or small obstacles) are dropped.
 // Each image remembers its obstacle and normal, so that the push the obstacle gives the
 // particles can be summed per contact patch (Coulomb friction, Solver::coulomb_friction).
+// Each image has a code naming what it mirrors (image[]): with its source it identifies
+// the image from one build to the next, which neighbor lists with a skin need
+// (neighbor_skin.hpp).
 #include <vector>
 #include "mlsrk/parallel.hpp"
+#include "mlsrk/prefix_sum.hpp"
 
 #include "mlsrk/collider.hpp"
 #include "mlsrk/particles.hpp"
@@ -32,6 +36,10 @@ struct WallGhosts {
   // each axis whose face the image mirrors (two or three at the box's edges and corners).
   std::vector<int> obstacle;
   std::vector<Vec<Dim>> normal;
+  // What the image mirrors: for the domain's walls the mirrored axes (bit k) and their
+  // side (bit Dim + k set for the upper face), for collider c the code kCollider + c.
+  std::vector<std::int32_t> image;
+  static constexpr std::int32_t kCollider = 64;
   // Ghosts [0, near) mirror particles within one support of the wall: only these can be
   // neighbors of real particles, so only these need a correction of their own.
   Index near = 0;
@@ -61,16 +69,19 @@ struct WallGhosts {
   }
 
   void build(const std::vector<Vec<Dim>>& xs, const std::vector<Collider<Dim>>& colliders,
-             const DomainWalls<Dim>& walls, const PeriodicBox<Dim>& domain, double support);
+             const DomainWalls<Dim>& walls, const PeriodicBox<Dim>& domain, double support,
+             double margin = 0.0);
 };
 
 template <int Dim>
 void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
                             const std::vector<Collider<Dim>>& colliders,
                             const DomainWalls<Dim>& walls, const PeriodicBox<Dim>& domain,
-                            double support) {
+                            double support, double margin) {
+  // margin > 0 keeps, and counts as near, the images of particles up to `margin` farther
+  // from the obstacle (the images a particle may gain while it moves by `margin`).
   const Index n = static_cast<Index>(xs.size());
-  const double range = 2.0 * support;
+  const double range = 2.0 * support + margin, near_range = support + margin;
   struct Image {
     Vec<Dim> x;
     Mat<Dim> R;
@@ -78,6 +89,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
     bool sticky, near;
     int obstacle;
     Vec<Dim> n;
+    std::int32_t code;
   };
   // Calls emit(image) for every image of particle i, in a fixed order.
   auto images_of = [&](Index i, auto&& emit) {
@@ -85,7 +97,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
     if (walls.enabled) {
       int axes[Dim], count = 0;
       double mirror[Dim];
-      bool near_axis[Dim];
+      bool near_axis[Dim], upper[Dim];
       for (int k = 0; k < Dim; ++k) {
         if (walls.box.periodic[k]) continue;
         const double dlo = xi[k] - walls.box.lo[k], dhi = walls.box.hi[k] - xi[k];
@@ -93,24 +105,26 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
         if (d >= range) continue;
         axes[count] = k;
         mirror[count] = dlo <= dhi ? 2.0 * walls.box.lo[k] - xi[k] : 2.0 * walls.box.hi[k] - xi[k];
-        near_axis[count] = d < support;
+        upper[count] = !(dlo <= dhi);
+        near_axis[count] = d < near_range;
         ++count;
       }
       for (int subset = 1; subset < (1 << count); ++subset) {
         Image im{xi, Mat<Dim>::Identity(), Vec<Dim>::Zero(), walls.contact == Contact::Sticky, true,
-                 -1, Vec<Dim>::Zero()};
+                 -1, Vec<Dim>::Zero(), 0};
         for (int s = 0; s < count; ++s)
           if (subset & (1 << s)) {
             im.x[axes[s]] = mirror[s];
             im.R(axes[s], axes[s]) = -1.0;
             im.near = im.near && near_axis[s];
             im.n[axes[s]] = mirror[s] < xi[axes[s]] ? 1.0 : -1.0;  // the low face's points up
+            im.code |= (1 << axes[s]) | (upper[s] ? 1 << (Dim + axes[s]) : 0);
           }
         emit(im);
       }
     }
-    for (size_t k = 0; k < colliders.size(); ++k) {
-      const Collider<Dim>& c = colliders[k];
+    for (size_t ci = 0; ci < colliders.size(); ++ci) {
+      const Collider<Dim>& c = colliders[ci];
       Vec<Dim> nrm;
       const double phi = c.distance(xi, nrm);
       if (phi >= range || phi < 0.0) continue;
@@ -122,7 +136,8 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       if (!(c.distance(xg, n_ghost) < 0.0)) continue;
       Image im{domain.wrap(xg),
                Mat<Dim>(Mat<Dim>::Identity() - 2.0 * nrm * nrm.transpose()), c.velocity,
-               c.contact == Contact::Sticky, phi < support, static_cast<int>(k), nrm};
+               c.contact == Contact::Sticky, phi < near_range, static_cast<int>(ci), nrm,
+               kCollider + static_cast<std::int32_t>(ci)};
       emit(im);
     }
   };
@@ -136,10 +151,8 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
     near_count[i + 1] = a;
     far_count[i + 1] = b;
   }
-  for (Index i = 0; i < n; ++i) {
-    near_count[i + 1] += near_count[i];
-    far_count[i + 1] += far_count[i];
-  }
+  inclusive_scan(near_count.data() + 1, n);
+  inclusive_scan(far_count.data() + 1, n);
   near = near_count[n];
   const Index total = near + far_count[n];
   source.resize(static_cast<size_t>(total));
@@ -149,6 +162,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
   sticky.resize(static_cast<size_t>(total));
   obstacle.resize(static_cast<size_t>(total));
   normal.resize(static_cast<size_t>(total));
+  image.resize(static_cast<size_t>(total));
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
     Index a = near_count[i], b = near + far_count[i];
@@ -161,6 +175,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       sticky[k] = im.sticky ? 1 : 0;
       obstacle[k] = im.obstacle;
       normal[k] = im.n;
+      image[k] = im.code;
     });
   }
 }
