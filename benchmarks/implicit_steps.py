@@ -5,12 +5,16 @@ Dam break (2D, 3D): the front error against the consensus of the peer codes' fin
 the peers' steps and wall times from the same files. plate: the oscillating plate
 (E = 2e6 Pa, 5 cells through the thickness) at 10 and 30 times the elastic CFL step,
 period and energy against the explicit run. syrup: a 2D syrup column collapse (ρ = 1500,
-μ = 2 Pa·s, Δx = 5 mm). sand: the 2:1 sand column collapse (φ = 30°). Writes
+μ = 2 Pa·s, Δx = 5 mm). sand: the 2:1 sand column collapse (φ = 30°). mixture: the water/syrup mixture dam break
+(examples/mixture_dam_break.py, phase field). Writes
 benchmarks/out/implicit_steps.json.
 
     python benchmarks/implicit_steps.py                 # every case
     python benchmarks/implicit_steps.py --quick         # 2D cells 10, 20
     python benchmarks/implicit_steps.py --cases dam_break_2d --cells 20 --cfl 0.2 0.4
+
+A run replaces the records of what it ran in benchmarks/out/implicit_steps.json and keeps
+the rest.
 """
 
 from __future__ import annotations
@@ -78,21 +82,22 @@ def syrup_case(rev, threads):
     c = 10.0 * np.sqrt(2.0 * g * 2.0 * a)
     syrup = Fluid(density=1500.0, bulk_modulus=1500.0 * c * c, viscosity=2.0)
     out = []
-    for scheme in ("explicit", "implicit"):
+    # implicit at cfl 0.1 too: does the column height converge to the explicit one?
+    for scheme, cfl in (("explicit", 0.4), ("implicit", 0.4), ("implicit", 0.1)):
         sim = Simulation(dim=2, spacing=dx, domain=((0, 0), (5 * a, 2.5 * a)), walls="separate",
-                         threads=threads, time_integration=scheme)
+                         threads=threads, time_integration=scheme, cfl=cfl)
         sim.add(Box((0, 0), (a, 2 * a)), syrup)
         sim.set_hydrostatic()
         t0 = time.perf_counter()
         sim.advance(0.3)
         x = sim.positions
-        r = {"case": "syrup", "scheme": scheme, "steps": sim.steps, "wall_seconds": time.perf_counter() - t0,
+        r = {"case": "syrup", "scheme": scheme, "cfl": cfl, "steps": sim.steps, "wall_seconds": time.perf_counter() - t0,
              "front": float(x[:, 0].max() + 0.5 * dx), "height": float(x[:, 1].max() + 0.5 * dx),
              "max_speed": float(np.linalg.norm(sim.velocities, axis=1).max()),
              "particles": sim.num_particles, "commit": rev, "status": "ok",
              "cg_per_step": sim.implicit_stats["total_iterations"] / max(sim.implicit_stats["solves"], 1)}
         out.append(r)
-        print(f"{'syrup':>13} {scheme:>9} steps {r['steps']:>6} wall {r['wall_seconds']:>7.2f} front "
+        print(f"{'syrup':>13} {scheme:>9} cfl {cfl:g} steps {r['steps']:>6} wall {r['wall_seconds']:>7.2f} front "
               f"{r['front']:.4f} m height {r['height']:.4f} m (t = 0.3 s)", flush=True)
     return out
 
@@ -103,7 +108,7 @@ def sand_case(rev, threads):
     for scheme in ("explicit", "implicit"):
         r = column_collapse(2.0, 0.01, threads=threads, time_integration=scheme)
         r.pop("simulation")
-        r.update(scheme=scheme, commit=rev, status="ok")
+        r.update(case="sand", scheme=scheme, commit=rev, status="ok")
         out.append(r)
         print(f"{'sand':>13} {scheme:>9} steps {r['steps']:>6} wall {r['wall_seconds']:>7.2f} runout "
               f"{r['runout']:.3f} (Lube {r['runout_lube']:.3f}) height {r['height']:.3f} "
@@ -111,13 +116,41 @@ def sand_case(rev, threads):
     return out
 
 
-OTHER_CASES = {"plate": plate_case, "syrup": syrup_case, "sand": sand_case}
+def mixture_case(rev, threads):
+    """The water/syrup mixture dam break of examples/mixture_dam_break.py to t = 0.5 s:
+    steps, wall, the surge front, the mixing (variance of c_syrup) and the phase totals."""
+    import importlib.util
+    import time
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples", "mixture_dam_break.py")
+    spec = importlib.util.spec_from_file_location("mixture_dam_break", path)
+    ex = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ex)
+    out = []
+    for scheme in ("explicit", "implicit"):
+        sim = ex.build(1.0, threads, time_integration=scheme)
+        totals0 = sim.phase_field_totals()
+        t0 = time.perf_counter()
+        sim.advance(0.5)
+        wall = time.perf_counter() - t0
+        totals = sim.phase_field_totals()
+        r = {"case": "mixture", "scheme": scheme, "steps": sim.steps, "wall_seconds": wall,
+             "front": float(sim.positions[:, 0].max() + 0.5 * sim.spacing),
+             "mixing": ex.mixing(sim.concentrations[:, 1], sim.rest_volumes * sim.J),
+             "totals_change": float(np.abs(totals - totals0).max() / totals0.sum()),
+             "particles": sim.num_particles, "commit": rev, "status": "ok"}
+        out.append(r)
+        print(f"{'mixture':>13} {scheme:>9} steps {r['steps']:>6} wall {wall:>7.2f} front {r['front']:.4f} m "
+              f"mixing {r['mixing']:.4f} totals {r['totals_change']:.1e} (t = 0.5 s)", flush=True)
+    return out
+
+
+OTHER_CASES = {"plate": plate_case, "syrup": syrup_case, "sand": sand_case, "mixture": mixture_case}
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--cases", nargs="+", default=["dam_break_2d", "dam_break_3d", "plate", "syrup", "sand"])
+    ap.add_argument("--cases", nargs="+", default=["dam_break_2d", "dam_break_3d", "plate", "syrup", "sand", "mixture"])
     ap.add_argument("--cells", type=int, nargs="+")
     ap.add_argument("--cfl", type=float, nargs="+", default=[0.4])
     ap.add_argument("--threads", type=int, default=1)
@@ -159,7 +192,23 @@ def main(argv=None):
                 records.append(r)
                 print(f"{case:>13} {scheme:>9} {cfl:>4} {n:>5} {r['steps']:>6} {r['wall_seconds']:>8.2f} "
                       f"{r['error_consensus']:>8.3f} {r['cg_per_step']:>7.1f}", flush=True)
-    print("wrote", write_json("implicit_steps.json", records))
+    print("wrote", write_json("implicit_steps.json", merged(records)))
+
+
+def _key(r: dict) -> tuple:
+    return (r.get("case"), r.get("scheme"), r.get("cells"), r.get("cfl"), r.get("dt_over_cfl"))
+
+
+def merged(records: list) -> list:
+    """This run's records with those of earlier runs it did not repeat (same case, scheme,
+    cells, cfl and step factor), so that a run of some cases keeps the others' figures."""
+    path = os.path.join(OUT, "implicit_steps.json")
+    old = []
+    if os.path.exists(path):
+        with open(path) as f:
+            old = json.load(f).get("records", [])
+    new = {_key(r) for r in records}
+    return [r for r in old if _key(r) not in new] + records
 
 
 if __name__ == "__main__":

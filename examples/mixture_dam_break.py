@@ -37,8 +37,8 @@ WIDTH, HEIGHT = 0.2, 0.25   # the column: water in x < WIDTH/2, syrup in WIDTH/2
 G = 9.81
 
 
-def build(resolution: float = 1.0, threads: int | None = None) -> mlsrk.Simulation:
-    """resolution 1: spacing 8 mm."""
+def build(resolution: float = 1.0, threads: int | None = None, **solver) -> mlsrk.Simulation:
+    """resolution 1: spacing 8 mm; `solver`: further Simulation options (time_integration=...)."""
     dx = 0.008 / resolution
     c = 10.0 * np.sqrt(2.0 * G * HEIGHT)          # sound speed ~10x the surge speed
     water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * c * c, viscosity=0.01)
@@ -47,7 +47,7 @@ def build(resolution: float = 1.0, threads: int | None = None) -> mlsrk.Simulati
     pf = mlsrk.PhaseField(kappa=1e-9, mobility=1e-3, barrier=1.0, free_energy="quadratic",
                           mobility_model="constant")
     sim = mlsrk.Simulation(dim=2, spacing=dx, domain=TANK, walls="separate", threads=threads,
-                           phase_field=pf)
+                           phase_field=pf, **solver)
     sim.add(mlsrk.Box((0.0, 0.0), (WIDTH, HEIGHT)), mix,
             concentration=lambda x: np.where(x[:, :1] < 0.5 * WIDTH, [1.0, 0.0], [0.0, 1.0]))
     return sim

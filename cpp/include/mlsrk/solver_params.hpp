@@ -137,9 +137,9 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
       {"time_integration", &SolverParams::implicit, 0.0, 1.0, false, false, "",
        "\"explicit\" (the default: Δt ≤ cfl Δx/(c + |u|), the viscous limit Δx²/(4dν) and "
        "0.25 √(Δx/g)) or \"implicit\" (pressure, viscosity and elastic stress by a linearly "
-       "implicit backward Euler step solved with conjugate gradients, so Δt ≤ cfl Δx / "
-       "max(|u|, √(2p/ρ)) and 0.25 √(Δx/g) only; plastic materials keep their elastic wave "
-       "limit; implicit_step.hpp, docs/design.md §11)",
+       "implicit θ-step, θ = 0.6, solved with conjugate gradients, so Δt ≤ cfl Δx/|u| and "
+       "0.25 √(Δx/g) only, growing from the explicit limit by at most 1.1× per step; plastic "
+       "materials keep their elastic wave limit; implicit_step.hpp, docs/design.md §11)",
        {"explicit", "implicit"}},
       {"implicit_tolerance", &SolverParams::implicit_tolerance, 0.0, 1.0, true, true, "1",
        "relative residual ‖r‖/‖b‖ at which the implicit step's conjugate gradients stop"},
