@@ -207,7 +207,8 @@ def test_one_piece_partition_is_the_plain_solver_bit_for_bit(scene, walls):
     assert np.array_equal(plain.velocities, piece.velocities)
     assert calls["components"] == 60 and calls["sum"] >= 60 * 3
     if walls:
-        assert calls["max"] >= 60  # the friction patches touched
+        # the friction patches' sums (normal impulse, mass, slip) and their spin, per step
+        assert calls["sum"] >= 60 * 5
 
 
 def test_runaway_names_the_fastest_global_id(mpi):

@@ -21,6 +21,7 @@ void Solver<Dim>::stiff_coefficients(double dt, double theta) {
   const double nd_scale = 1.0 / (nd_kappa_ * nd_C_);
   // tr L(u*) of the explicit update's velocity, the walls' images included.
   wvel_.resize(static_cast<size_t>(total));
+  update_patch_spin();
   for (Index k = 0; k < total; ++k) wvel_[k] = k < n ? p_.u[k] : ghost_velocity(k - n);
   std::vector<double> divergence(static_cast<size_t>(n), 0.0);
 #pragma omp parallel for schedule(static) if (parallel_rows(n))

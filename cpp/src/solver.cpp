@@ -432,23 +432,84 @@ template <int Dim>
 void Solver<Dim>::fill_ghosts_velocity() {
   const Index n = p_.size(), total = n + ghosts_.size();
   wu_.resize(static_cast<size_t>(total));
+  update_patch_spin();
 #pragma omp parallel for schedule(static) if (parallel_items(total))
   for (Index k = 0; k < total; ++k) wu_[k] = k < n ? p_.u[k] : ghost_velocity(k - n);
 }
 
 template <int Dim>
+void Solver<Dim>::update_patch_spin() {
+  // Per contact patch (a material within one support of one obstacle with friction), the
+  // mass-weighted mean spin W = (L − Lᵀ)/2 of its particles, for ghost_velocity: the
+  // body's turning, without the particle-to-particle noise of L on a jittered set (with
+  // each particle's own W a jittered block sliding on the floor slowed at 1.12 μg, with
+  // the patch's 1.00 μg).
+  patch_spin_.clear();
+  const int colliders = static_cast<int>(colliders_.size());
+  const int faces = walls_.enabled ? 2 * Dim : 0;
+  bool any = walls_.enabled && rubs(-1);
+  for (int o = 0; o < colliders; ++o) any = any || rubs(o);
+  if (!any) return;
+  const Index n = p_.size(), own = partition_.rows(n);
+  const int mats = static_cast<int>(materials_.size()), keys = (colliders + faces) * mats;
+  const double range = kKernelSupport * correction_params_.a;
+  std::vector<int> key(static_cast<size_t>(own), -1);
+#pragma omp parallel for schedule(static) if (parallel_items(own))
+  for (Index i = 0; i < own; ++i) {
+    if (p_.kinematic[i]) continue;
+    Vec<Dim> nrm;
+    double gap;
+    const int o = nearest_obstacle(p_.x[i], range, nrm, gap);
+    if (o >= 0 && rubs(o < colliders ? o : -1)) key[i] = o * mats + p_.material[i];
+  }
+  // Serial sums in storage order: the same result for any thread count.
+  std::vector<Mat<Dim>> spin(static_cast<size_t>(keys), Mat<Dim>::Zero());
+  std::vector<double> mass(static_cast<size_t>(keys), 0.0);
+  for (Index i = 0; i < own; ++i) {
+    if (key[i] < 0) continue;
+    spin[key[i]] += (0.5 * p_.m[i]) * (p_.L[i] - p_.L[i].transpose());
+    mass[key[i]] += p_.m[i];
+  }
+  if (partition_.active()) {
+    std::vector<double> buf;
+    pack_values(spin, buf);
+    pack_values(mass, buf);
+    partition_.global_sum(buf);
+    unpack_values(buf, unpack_values(buf, 0, spin), mass);
+  }
+  for (int k = 0; k < keys; ++k)
+    if (mass[k] > 0.0) spin[k] /= mass[k];
+  patch_spin_ = std::move(spin);
+}
+
+template <int Dim>
 Vec<Dim> Solver<Dim>::ghost_velocity(Index g) const {
-  // The mirror image of the source's velocity (wall_ghosts.hpp), and for a solid at a slip
-  // or separating obstacle the source's spin W = (L − Lᵀ)/2 carried on to the image point,
-  // W (x_g − x_s), instead of mirrored: the mirror of a rotation is the opposite rotation,
-  // so near an obstacle the interpolated gradient lost the spin, the rows there did not
-  // turn with the body and their shear held it still (a disc on a 20° slope with μ = 0.05
-  // spun at 0.1 of the rate its friction gives, and with μ = 0.4 it stuck instead of
-  // rolling). A fluid keeps the plain mirror: its free slip is zero vorticity at the wall.
+  // The mirror image of the source's velocity (wall_ghosts.hpp), and for a solid at an
+  // obstacle with friction (slip or separating, μ > 0) its contact patch's spin W (the
+  // mean of (L − Lᵀ)/2, update_patch_spin) carried on to the image point, W (x_g − x_s), instead of mirrored: the mirror of a
+  // rotation is the opposite rotation, so near the obstacle the interpolated gradient lost
+  // the spin, the rows there did not turn with the body and their shear held it still (a
+  // disc on a 20° slope with μ = 0.4 stuck, 0.055 of the rolling acceleration, instead of
+  // rolling). A frictionless obstacle keeps the plain mirror (there the spin term made a
+  // spinning disc lose its spin faster), and so does a fluid: its free slip is zero
+  // vorticity at the wall.
   const Index src = ghosts_.source[g];
   const Vec<Dim> v = ghosts_.velocity(g, p_.u[src]);
-  if (ghosts_.sticky[g] || materials_[p_.material[src]].kind == MaterialKind::Fluid) return v;
-  const Mat<Dim> W = 0.5 * (p_.L[src] - p_.L[src].transpose());
+  const int o = ghosts_.obstacle[g];
+  if (patch_spin_.empty() || !rubs(o) || materials_[p_.material[src]].kind == MaterialKind::Fluid) return v;
+  // the patch: a collider's, or the one face a wall image mirrors (none at edges, corners)
+  int patch = o;
+  if (o < 0) {
+    const Vec<Dim>& nrm = ghosts_.normal[g];
+    int faces = 0;
+    for (int k = 0; k < Dim; ++k)
+      if (nrm[k] != 0.0) {
+        ++faces;
+        patch = static_cast<int>(colliders_.size()) + 2 * k + (nrm[k] > 0.0 ? 0 : 1);
+      }
+    if (faces != 1) return v;
+  }
+  const Mat<Dim>& W = patch_spin_[static_cast<size_t>(patch) * materials_.size() + p_.material[src]];
   return v + W * domain_.displacement(p_.x[src], ghosts_.x[g]);
 }
 
@@ -615,7 +676,7 @@ bool Solver<Dim>::sticks(const Vec<Dim>& x) const {
 }
 
 template <int Dim>
-int Solver<Dim>::nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal) const {
+int Solver<Dim>::nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal, double& distance) const {
   int best_id = -1;
   double best = range;
   Vec<Dim> nrm;
@@ -626,6 +687,7 @@ int Solver<Dim>::nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& nor
   if (walls_.enabled) {
     const double phi = walls_.distance(x, nrm);
     if (phi < best) {
+      best = phi;
       normal = nrm;
       // wall faces after the colliders: 2 per axis, the low side first
       int axis = 0;
@@ -634,6 +696,7 @@ int Solver<Dim>::nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& nor
       best_id = static_cast<int>(colliders_.size()) + 2 * axis + (nrm[axis] > 0.0 ? 0 : 1);
     }
   }
+  distance = best;
   return best_id;
 }
 
@@ -645,11 +708,12 @@ void Solver<Dim>::boundary_pass(double dt) {
     const double range = kKernelSupport * correction_params_.a;
     contact_id_.assign(static_cast<size_t>(n), -1);
     contact_normal_.resize(static_cast<size_t>(n));
+    contact_gap_.resize(static_cast<size_t>(n));
     contact_impulse_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static) if (parallel_items(n))
     for (Index i = 0; i < n; ++i) {
       if (p_.kinematic[i]) continue;
-      contact_id_[i] = nearest_obstacle(p_.x[i], range, contact_normal_[i]);
+      contact_id_[i] = nearest_obstacle(p_.x[i], range, contact_normal_[i], contact_gap_[i]);
       const Vec<Dim> before = p_.u[i];
       p_.u[i] = constrain(p_.x[i], p_.u[i]);
       contact_impulse_[i] = p_.m[i] * (p_.u[i] - before);
@@ -657,6 +721,12 @@ void Solver<Dim>::boundary_pass(double dt) {
     coulomb_friction(dt);
   }
   fill_ghosts_velocity();
+}
+
+template <int Dim>
+bool Solver<Dim>::rubs(int o) const {
+  if (o >= 0) return colliders_[o].contact != Contact::Sticky && colliders_[o].friction > 0.0;
+  return walls_.contact != Contact::Sticky && walls_.friction > 0.0;
 }
 
 template <int Dim>
@@ -670,14 +740,9 @@ void Solver<Dim>::obstacle_push() {
   const Index n = p_.size(), near = ghosts_.near, own = partition_.rows(n);
   const int mats = static_cast<int>(materials_.size());
   ghost_push_.assign(static_cast<size_t>(near * mats), Vec<Dim>::Zero());
-  auto rubs = [&](Index g) {
-    const int o = ghosts_.obstacle[g];
-    if (o >= 0) return colliders_[o].contact != Contact::Sticky && colliders_[o].friction > 0.0;
-    return walls_.contact != Contact::Sticky && walls_.friction > 0.0;
-  };
 #pragma omp parallel for schedule(static) if (parallel_items(near))
   for (Index g = 0; g < near; ++g) {
-    if (!rubs(g)) continue;
+    if (!rubs(ghosts_.obstacle[g])) continue;
     const Index row = n + g;
     for (Index t = neighbors_.offsets[row]; t < neighbors_.offsets[row + 1]; ++t) {
       const Index i = neighbors_.indices[t];
@@ -721,6 +786,7 @@ void Solver<Dim>::coulomb_friction(double dt) {
   // Serial sums in storage order: the same result for any thread count.
   std::vector<double> Jn(static_cast<size_t>(obstacles * mats), 0.0);
   std::vector<double> Mc(static_cast<size_t>(obstacles * mats), 0.0);
+  std::vector<double> slip(static_cast<size_t>(obstacles * mats * Dim), 0.0);  // Σ m s_t
   for (Index g = 0; g < ghosts_.near; ++g) {
     const int o = ghosts_.obstacle[g];
     const Vec<Dim>& nrm = ghosts_.normal[g];
@@ -743,13 +809,16 @@ void Solver<Dim>::coulomb_friction(double dt) {
     const int key = o * mats + p_.material[i];
     Mc[key] += p_.m[i];
     Jn[key] += contact_impulse_[i].dot(contact_normal_[i]);
+    const Vec<Dim> s = surface_slip(i, o < colliders ? colliders_[o].velocity : Vec<Dim>::Zero());
+    for (int k = 0; k < Dim; ++k) slip[key * Dim + k] += p_.m[i] * s[k];
   }
   if (partition_.active()) {
     std::vector<double> buf;
     pack_values(Jn, buf);
     pack_values(Mc, buf);
+    pack_values(slip, buf);
     partition_.global_sum(buf);
-    unpack_values(buf, unpack_values(buf, 0, Jn), Mc);
+    unpack_values(buf, unpack_values(buf, unpack_values(buf, 0, Jn), Mc), slip);
   }
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
@@ -758,15 +827,30 @@ void Solver<Dim>::coulomb_friction(double dt) {
     const double mu = friction_of(o);
     const int key = o * mats + p_.material[i];
     if (!(mu > 0.0) || !(Jn[key] > 0.0)) continue;
-    // relative to the obstacle's surface (colliders translate; the walls are at rest)
-    const Vec<Dim> vel = o < colliders ? colliders_[o].velocity : Vec<Dim>::Zero();
+    // The patch's mean slip S; the same velocity change −min(|S|, μ J_n / M_c) S/|S| for
+    // every particle of the patch (on its tangent plane).
+    Vec<Dim> S;
+    for (int k = 0; k < Dim; ++k) S[k] = slip[key * Dim + k] / Mc[key];
+    const double t = S.norm();
+    if (!(t > 0.0)) continue;
+    const double dv = std::min(t, mu * Jn[key] / Mc[key]);
     const Vec<Dim>& nrm = contact_normal_[i];
-    const Vec<Dim> rel = p_.u[i] - vel;
-    const Vec<Dim> vt = rel - rel.dot(nrm) * nrm;
-    const double t = vt.norm();
-    const double dv = mu * Jn[key] / Mc[key];  // the same velocity change for the patch
-    if (t > 0.0) p_.u[i] -= vt * (std::min(t, dv) / t);
+    const Vec<Dim> St = S - S.dot(nrm) * nrm;
+    p_.u[i] -= St * (dv / t);
   }
+}
+
+template <int Dim>
+Vec<Dim> Solver<Dim>::surface_slip(Index i, const Vec<Dim>& obstacle_velocity) const {
+  // The tangential velocity, relative to the obstacle, of the body's surface at the foot
+  // x_i − φ n of contact particle i, u_i − φ L_i n to first order. Friction stops the
+  // patch's mean slip at the surface, not each particle's own tangential velocity: the
+  // rows of a rolling body above the contact move at ω φ, and stopping them one by one
+  // clamped a whole layer 2a thick to the obstacle (a disc on a slope stuck or rolled
+  // against a resistance).
+  const Vec<Dim>& nrm = contact_normal_[i];
+  const Vec<Dim> rel = p_.u[i] - obstacle_velocity - contact_gap_[i] * (p_.L[i] * nrm);
+  return rel - rel.dot(nrm) * nrm;
 }
 
 template <int Dim>

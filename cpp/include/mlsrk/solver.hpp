@@ -186,8 +186,10 @@ class Solver {
   bool sticks(const Vec<Dim>& x) const;  // within contact distance of a sticky obstacle
   // Index of the nearest obstacle within `range` of x (colliders, then the domain's wall
   // faces, 2 per axis) and its normal; −1 if none.
-  int nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal) const;
+  int nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal, double& distance) const;
+  bool rubs(int obstacle) const;  // a collider's index or −1 (the walls): slip/separate with μ > 0
   void coulomb_friction(double dt);  // per contact patch, after the contact conditions
+  Vec<Dim> surface_slip(Index i, const Vec<Dim>& obstacle_velocity) const;  // for coulomb_friction
   // The push of every near ghost on the particles this piece owns, per their material,
   // into ghost_push_ (only ghosts of obstacles with friction).
   void obstacle_push();
@@ -215,6 +217,8 @@ class Solver {
   void fill_ghosts_volume();
   void fill_ghosts_velocity();
   Vec<Dim> ghost_velocity(Index g) const;  // ghost g's velocity from its source's
+  void update_patch_spin();  // patch_spin_ for ghost_velocity
+  std::vector<Mat<Dim>> patch_spin_;  // per obstacle × material: the contact patch's mean spin
 
   NeighborGrid<Dim> grid_;
   NeighborList neighbors_;
@@ -230,6 +234,7 @@ class Solver {
   // boundary pass: nearest obstacle in range (−1: none), its normal, the contact
   // condition's impulse; per near ghost × material, the ghost's push (obstacle_push)
   std::vector<int> contact_id_;
+  std::vector<double> contact_gap_;  // the distance to that obstacle
   std::vector<Vec<Dim>> contact_normal_, contact_impulse_, ghost_push_;
   std::vector<double> lumped_, pressure_, kernel_sum_, wpair_;  // wpair_: the pair pressure per work row
   std::vector<Vec<Dim>> filtered_, blend_, drift_, wall_blend_;

@@ -117,7 +117,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
             im.x[axes[s]] = mirror[s];
             im.R(axes[s], axes[s]) = -1.0;
             im.near = im.near && near_axis[s];
-            im.n[axes[s]] = mirror[s] < xi[axes[s]] ? 1.0 : -1.0;  // the low face's points up
+            im.n[axes[s]] = upper[s] ? -1.0 : 1.0;  // into the box: the low face's points up
             im.code |= (1 << axes[s]) | (upper[s] ? 1 << (Dim + axes[s]) : 0);
           }
         emit(im);
