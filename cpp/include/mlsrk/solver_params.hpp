@@ -113,8 +113,9 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
       {"mass_floor", &SolverParams::mass_floor, 0.0, 1.0, true, false, "1",
        "lumped mass ≥ mass_floor · m_i (the talk's scheme only, conservative = false)"},
       {"contact_distance", &SolverParams::contact_distance, 0.0, inf, false, false, "Δx",
-       "particles within this many spacings of a wall or collider are in contact "
-       "(docs/design.md §6)"},
+       "particles within this many spacings of a wall or collider get its contact "
+       "condition (no motion into it; sticky: its velocity); Coulomb friction acts on the "
+       "particles within the kernel support 2a of it, per contact patch (docs/design.md §6)"},
       {"reorder_interval", &SolverParams::reorder_interval, 0.0, inf, false, false, "steps",
        "steps between reorderings of the particle storage in cell order (0: never)"},
       {"neighbor_skin", &SolverParams::neighbor_skin, 0.0, 1.0, false, false, "2a",
