@@ -463,52 +463,22 @@ void Solver<Dim>::update_patch_spin() {
     if (o >= 0 && rubs(o < colliders ? o : -1)) key[i] = o * mats + p_.material[i];
   }
   // Serial sums in storage order: the same result for any thread count.
-  std::vector<Mat<Dim>> xx(static_cast<size_t>(keys), Mat<Dim>::Zero()), xu(xx);
-  std::vector<Vec<Dim>> mx(static_cast<size_t>(keys), Vec<Dim>::Zero()), mu(mx);
+  std::vector<Mat<Dim>> spin(static_cast<size_t>(keys), Mat<Dim>::Zero());
   std::vector<double> mass(static_cast<size_t>(keys), 0.0);
   for (Index i = 0; i < own; ++i) {
     if (key[i] < 0) continue;
-    const double m = p_.m[i];
-    xx[key[i]] += m * p_.x[i] * p_.x[i].transpose();
-    xu[key[i]] += m * p_.x[i] * p_.u[i].transpose();
-    mx[key[i]] += m * p_.x[i];
-    mu[key[i]] += m * p_.u[i];
-    mass[key[i]] += m;
+    spin[key[i]] += (0.5 * p_.m[i]) * (p_.L[i] - p_.L[i].transpose());
+    mass[key[i]] += p_.m[i];
   }
   if (partition_.active()) {
     std::vector<double> buf;
-    pack_values(xx, buf);
-    pack_values(xu, buf);
-    pack_values(mx, buf);
-    pack_values(mu, buf);
+    pack_values(spin, buf);
     pack_values(mass, buf);
     partition_.global_sum(buf);
-    size_t at = unpack_values(buf, 0, xx);
-    at = unpack_values(buf, at, xu);
-    at = unpack_values(buf, at, mx);
-    unpack_values(buf, unpack_values(buf, at, mu), mass);
+    unpack_values(buf, unpack_values(buf, 0, spin), mass);
   }
-  std::vector<Mat<Dim>> spin(static_cast<size_t>(keys), Mat<Dim>::Zero());
-  patch_center_.assign(static_cast<size_t>(keys), Vec<Dim>::Zero());
-  for (int k = 0; k < keys; ++k) {
-    if (!(mass[k] > 0.0)) continue;
-    const Vec<Dim> c = mx[k] / mass[k], v = mu[k] / mass[k];
-    const Mat<Dim> S = xx[k] - mass[k] * c * c.transpose();   // Σ m r rᵀ
-    const Mat<Dim> A = xu[k] - mass[k] * c * v.transpose();   // Σ m r (u − ū)ᵀ
-    patch_center_[k] = c;
-    if constexpr (Dim == 2) {
-      const double I = S.trace();
-      if (!(I > 0.0)) continue;
-      const double w = (A(0, 1) - A(1, 0)) / I;  // Σ m r × (u − ū) / Σ m |r|²
-      spin[k] << 0.0, -w, w, 0.0;
-    } else {
-      const Vec<Dim> L(A(1, 2) - A(2, 1), A(2, 0) - A(0, 2), A(0, 1) - A(1, 0));
-      const Mat<Dim> I = S.trace() * Mat<Dim>::Identity() - S;
-      if (!(std::abs(I.determinant()) > 1e-30)) continue;
-      const Vec<Dim> w = I.inverse() * L;
-      spin[k] << 0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0;
-    }
-  }
+  for (int k = 0; k < keys; ++k)
+    if (mass[k] > 0.0) spin[k] /= mass[k];
   patch_spin_ = std::move(spin);
 }
 
@@ -539,11 +509,8 @@ Vec<Dim> Solver<Dim>::ghost_velocity(Index g) const {
       }
     if (faces != 1) return v;
   }
-  const size_t key = static_cast<size_t>(patch) * materials_.size() + p_.material[src];
-  const Mat<Dim>& W = patch_spin_[key];
-  // the patch's rotation about its center continued, not mirrored: (I − R) W (x_s − x̄)
-  const Vec<Dim> rot = W * domain_.displacement(patch_center_[key], p_.x[src]);
-  return v + (Mat<Dim>::Identity() - ghosts_.reflection[g]) * rot + W * domain_.displacement(p_.x[src], ghosts_.x[g]);
+  const Mat<Dim>& W = patch_spin_[static_cast<size_t>(patch) * materials_.size() + p_.material[src]];
+  return v + W * domain_.displacement(p_.x[src], ghosts_.x[g]);
 }
 
 template <int Dim>

@@ -218,8 +218,7 @@ class Solver {
   void fill_ghosts_velocity();
   Vec<Dim> ghost_velocity(Index g) const;  // ghost g's velocity from its source's
   void update_patch_spin();  // patch_spin_ for ghost_velocity
-  std::vector<Mat<Dim>> patch_spin_;  // per obstacle × material: the contact patch's rigid rotation
-  std::vector<Vec<Dim>> patch_center_;  // and its center of mass
+  std::vector<Mat<Dim>> patch_spin_;  // per obstacle × material: the contact patch's mean spin
 
   NeighborGrid<Dim> grid_;
   NeighborList neighbors_;
