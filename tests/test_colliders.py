@@ -1,5 +1,7 @@
-"""Walls and colliders: Coulomb friction decelerates a sliding block at about μg,
-obstacles are not penetrated, moving colliders carry their prescribed velocity."""
+"""Walls and colliders: Coulomb friction decelerates a sliding block at about μg on the
+floor and on a (moving) plane collider, a disc rolls down a slope without slipping or
+slides when μ < tanθ/3, obstacles are not penetrated, moving colliders carry their
+prescribed velocity."""
 
 import numpy as np
 import pytest
@@ -13,6 +15,10 @@ _spec = importlib.util.spec_from_file_location(
     "wall_friction", pathlib.Path(__file__).parents[1] / "benchmarks" / "wall_friction.py")
 wall_friction = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(wall_friction)
+_spec = importlib.util.spec_from_file_location(
+    "rolling", pathlib.Path(__file__).parents[1] / "benchmarks" / "rolling.py")
+rolling = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(rolling)
 
 
 @pytest.mark.parametrize("mu,height", [(0.3, 0.05), (0.3, 0.1), (0.3, 0.2), (0.2, 0.05), (0.4, 0.05)])
@@ -29,6 +35,45 @@ def test_sliding_block_decelerates_at_mu_g_3d():
     """The same in 3D: a 8 × 8 × 5 block sliding at 1 m/s (1.0003 μg measured)."""
     rec = wall_friction.run(0.3, 0.05, dim=3, speed=1.0, until=0.25)
     assert abs(rec["ratio"] - 1.0) < 0.02
+
+
+@pytest.mark.parametrize("mu,height,belt", [(0.2, 0.05, 0.0), (0.3, 0.1, 0.0), (0.4, 0.2, 0.0),
+                                             (0.3, 0.05, -1.0)])
+def test_block_on_a_plane_collider_decelerates_at_mu_g(mu, height, belt):
+    """The same on a plane collider (one implementation with the walls): μg within
+    0.2 % measured, and on a collider moving along itself at `belt` (a conveyor) the
+    block's speed relative to it. With J_n summed over the contact particles alone, the
+    collider's friction was 0.4 / 0.2 / 0.1 μg for 5 / 10 / 20 rows."""
+    rec = wall_friction.run(mu, height, floor="collider", belt=belt)
+    print(f"μ {mu} height {height} belt {belt}: μ_eff/μ = {rec['ratio']:.4f}")
+    assert abs(rec["ratio"] - 1.0) < 0.02
+
+
+def test_disc_on_an_incline_slides_at_g_sin_minus_mu_cos():
+    """A stiff elastic disc (R = 10 Δx) released on a plane collider at 20° with μ = 0.05
+    < tanθ/3 slides: its center accelerates at g (sinθ − μ cosθ) (measured 0.971 of it;
+    benchmarks/rolling.py). Its spin stays far below the rigid disc's (ωR/v 0.05 against
+    0.33): not asserted, see benchmarks/RESULTS.md."""
+    rec = rolling.run(0.05)
+    assert not rec["rolls"] and abs(rec["ratio"] - 1.0) < 0.05
+
+
+def test_disc_on_an_incline_rolls_when_mu_exceeds_tan_theta_over_3():
+    """The same disc with μ = 0.4 > tanθ/3 rolls: ωR/v near 1 (measured 0.83; 0.013 on main,
+    where it slid, 0.14 with per-particle sticking and mirrored spin, where it stuck). Its
+    acceleration is 0.70 of the rigid disc's (2/3) g sinθ: the mirror ghosts resist the
+    rotation of a body rolling past them (a rolling resistance, benchmarks/RESULTS.md), so
+    the bound is loose on that side and checks that it neither slides nor sticks."""
+    rec = rolling.run(0.4)
+    print(f"a / a_ref = {rec['ratio']:.3f}, ωR/v = {rec['spin_ratio']:.3f}")
+    assert rec["rolls"] and 0.6 < rec["ratio"] < 1.02 and rec["spin_ratio"] > 0.75
+
+
+@pytest.mark.xfail(strict=True, reason="open: on a 30° slope the disc neither rolls nor slides "
+                   "(a / a_ref 0.38, ωR/v −0.12 measured; at R = 20 Δx on 20° it sticks)")
+def test_disc_on_a_steeper_incline_rolls():
+    rec = rolling.run(0.4, theta_deg=30.0)
+    assert rec["rolls"] and 0.6 < rec["ratio"] < 1.02 and rec["spin_ratio"] > 0.75
 
 
 def test_frictionless_block_keeps_sliding():

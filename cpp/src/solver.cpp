@@ -445,9 +445,85 @@ template <int Dim>
 void Solver<Dim>::fill_ghosts_velocity() {
   const Index n = p_.size(), total = n + ghosts_.size();
   wu_.resize(static_cast<size_t>(total));
+  update_patch_spin();
 #pragma omp parallel for schedule(static) if (parallel_items(total))
-  for (Index k = 0; k < total; ++k)
-    wu_[k] = k < n ? p_.u[k] : ghosts_.velocity(k - n, p_.u[ghosts_.source[k - n]]);
+  for (Index k = 0; k < total; ++k) wu_[k] = k < n ? p_.u[k] : ghost_velocity(k - n);
+}
+
+template <int Dim>
+void Solver<Dim>::update_patch_spin() {
+  // Per contact patch (a material within one support of one obstacle with friction), the
+  // mass-weighted mean spin W = (L − Lᵀ)/2 of its particles, for ghost_velocity: the
+  // body's turning, without the particle-to-particle noise of L on a jittered set (with
+  // each particle's own W a jittered block sliding on the floor slowed at 1.12 μg, with
+  // the patch's 1.00 μg).
+  patch_spin_.clear();
+  const int colliders = static_cast<int>(colliders_.size());
+  const int faces = walls_.enabled ? 2 * Dim : 0;
+  bool any = walls_.enabled && rubs(-1);
+  for (int o = 0; o < colliders; ++o) any = any || rubs(o);
+  if (!any) return;
+  const Index n = p_.size(), own = partition_.rows(n);
+  const int mats = static_cast<int>(materials_.size()), keys = (colliders + faces) * mats;
+  const double range = kKernelSupport * correction_params_.a;
+  std::vector<int> key(static_cast<size_t>(own), -1);
+#pragma omp parallel for schedule(static) if (parallel_items(own))
+  for (Index i = 0; i < own; ++i) {
+    if (p_.kinematic[i]) continue;
+    Vec<Dim> nrm;
+    double gap;
+    const int o = nearest_obstacle(p_.x[i], range, nrm, gap);
+    if (o >= 0 && rubs(o < colliders ? o : -1)) key[i] = o * mats + p_.material[i];
+  }
+  // Serial sums in storage order: the same result for any thread count.
+  std::vector<Mat<Dim>> spin(static_cast<size_t>(keys), Mat<Dim>::Zero());
+  std::vector<double> mass(static_cast<size_t>(keys), 0.0);
+  for (Index i = 0; i < own; ++i) {
+    if (key[i] < 0) continue;
+    spin[key[i]] += (0.5 * p_.m[i]) * (p_.L[i] - p_.L[i].transpose());
+    mass[key[i]] += p_.m[i];
+  }
+  if (partition_.active()) {
+    std::vector<double> buf;
+    pack_values(spin, buf);
+    pack_values(mass, buf);
+    partition_.global_sum(buf);
+    unpack_values(buf, unpack_values(buf, 0, spin), mass);
+  }
+  for (int k = 0; k < keys; ++k)
+    if (mass[k] > 0.0) spin[k] /= mass[k];
+  patch_spin_ = std::move(spin);
+}
+
+template <int Dim>
+Vec<Dim> Solver<Dim>::ghost_velocity(Index g) const {
+  // The mirror image of the source's velocity (wall_ghosts.hpp), and for a solid at an
+  // obstacle with friction (slip or separating, μ > 0) its contact patch's spin W (the
+  // mean of (L − Lᵀ)/2, update_patch_spin) carried on to the image point, W (x_g − x_s), instead of mirrored: the mirror of a
+  // rotation is the opposite rotation, so near the obstacle the interpolated gradient lost
+  // the spin, the rows there did not turn with the body and their shear held it still (a
+  // disc on a 20° slope with μ = 0.4 stuck, 0.055 of the rolling acceleration, instead of
+  // rolling). A frictionless obstacle keeps the plain mirror (there the spin term made a
+  // spinning disc lose its spin faster), and so does a fluid: its free slip is zero
+  // vorticity at the wall.
+  const Index src = ghosts_.source[g];
+  const Vec<Dim> v = ghosts_.velocity(g, p_.u[src]);
+  const int o = ghosts_.obstacle[g];
+  if (patch_spin_.empty() || !rubs(o) || materials_[p_.material[src]].kind == MaterialKind::Fluid) return v;
+  // the patch: a collider's, or the one face a wall image mirrors (none at edges, corners)
+  int patch = o;
+  if (o < 0) {
+    const Vec<Dim>& nrm = ghosts_.normal[g];
+    int faces = 0;
+    for (int k = 0; k < Dim; ++k)
+      if (nrm[k] != 0.0) {
+        ++faces;
+        patch = static_cast<int>(colliders_.size()) + 2 * k + (nrm[k] > 0.0 ? 0 : 1);
+      }
+    if (faces != 1) return v;
+  }
+  const Mat<Dim>& W = patch_spin_[static_cast<size_t>(patch) * materials_.size() + p_.material[src]];
+  return v + W * domain_.displacement(p_.x[src], ghosts_.x[g]);
 }
 
 template <int Dim>
@@ -537,7 +613,6 @@ void Solver<Dim>::force_gather() {
   const Index n = p_.size();
   force_.resize(static_cast<size_t>(n));
   lumped_.resize(static_cast<size_t>(n));
-  const double inv_a = 1.0 / correction_params_.a;
   // f_i = −Σ_j σ_j ∇N_i(x_j) V_j (docs/design.md §2): ∇N_i(x_j) is the mirrored entry of
   // the pair table. Σ_i f_i = 0 because Σ_i ∇N_i(x_j) = 0, and Σ_i x_i × f_i = 0 because
   // Σ_i (x_i − x_j) ⊗ ∇N_i(x_j) = I and σ is symmetric.
@@ -553,28 +628,9 @@ void Solver<Dim>::force_gather() {
       f += fj;
       mass += pairs_.N[t] * wm_[j];
     }
-    if (params_.number_density) {
-      // f_i = −Σ_j (p_i V_i² + p_j V_j²) W'(r_ij) e_ij / (κ C) (number_density.hpp); a
-      // neighbor of another material takes the fluid particle's pressure.
-      // W'(r)/r comes from the volume pass for fluid rows (nd_dwr_), and is evaluated here
-      // for the rows of other materials next to a fluid.
-      const double Pi = wpair_[i], Vi2 = p_.V[i] * p_.V[i];
-      const bool fluid_i = wfluid_[i] != 0;
-      const double scale = 1.0 / (nd_kappa_ * nd_C_);
-      for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
-        const Index j = neighbors_.indices[s];
-        if (j == i) continue;
-        const bool fluid_j = wfluid_[j] != 0;
-        if (!fluid_i && !fluid_j) continue;
-        const double Pj = wpair_[j];
-        const double Vj2 = wV_[j] * wV_[j];
-        const double term = fluid_i && fluid_j ? Pi * Vi2 + Pj * Vj2 : (fluid_i ? Pi : Pj) * (Vi2 + Vj2);
-        if (term == 0.0) continue;
-        const Vec<Dim> d = domain_.displacement(wx_[j], p_.x[i]);  // x_i − x_j
-        const double dwr = fluid_i ? nd_dwr_[s] : radial_kernel_derivative_over_r(d.norm(), inv_a);
-        f -= (term * dwr * scale) * d;
-      }
-    }
+    if (params_.number_density)
+      for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s)
+        if (neighbors_.indices[s] != i) f += pair_pressure_force(i, s);
     force_[i] = f;
     lumped_[i] = mass;
   }
@@ -587,6 +643,24 @@ void Solver<Dim>::force_gather() {
     }
     lagrangian_.add_forces(p_, domain_, correction_params_.a, params_.hourglass, E, force_);
   }
+}
+
+template <int Dim>
+Vec<Dim> Solver<Dim>::pair_pressure_force(Index i, Index s) const {
+  // f_i = −Σ_j (p_i V_i² + p_j V_j²) W'(r_ij) e_ij / (κ C) (number_density.hpp); a
+  // neighbor of another material takes the fluid particle's pressure.
+  // W'(r)/r comes from the volume pass for fluid rows (nd_dwr_), and is evaluated here
+  // for the rows of other materials next to a fluid.
+  const Index j = neighbors_.indices[s];
+  const bool fluid_i = wfluid_[i] != 0, fluid_j = wfluid_[j] != 0;
+  if (!fluid_i && !fluid_j) return Vec<Dim>::Zero();
+  const double Pi = wpair_[i], Vi2 = p_.V[i] * p_.V[i];
+  const double Pj = wpair_[j], Vj2 = wV_[j] * wV_[j];
+  const double term = fluid_i && fluid_j ? Pi * Vi2 + Pj * Vj2 : (fluid_i ? Pi : Pj) * (Vi2 + Vj2);
+  if (term == 0.0) return Vec<Dim>::Zero();
+  const Vec<Dim> d = domain_.displacement(wx_[j], p_.x[i]);  // x_i − x_j
+  const double dwr = fluid_i ? nd_dwr_[s] : radial_kernel_derivative_over_r(d.norm(), 1.0 / correction_params_.a);
+  return -(term * dwr * (1.0 / (nd_kappa_ * nd_C_))) * d;
 }
 
 template <int Dim>
@@ -612,18 +686,12 @@ void Solver<Dim>::momentum_pass(double dt) {
 
 template <int Dim>
 Vec<Dim> Solver<Dim>::constrain(const Vec<Dim>& x, Vec<Dim> v) const {
-  // The normal conditions only: Coulomb friction acts per contact patch (wall_friction).
+  // The normal conditions only: Coulomb friction acts per contact patch (coulomb_friction).
   const double contact = params_.contact_distance * params_.spacing;
   Vec<Dim> n;
-  for (auto c : colliders_) {
-    c.friction = 0.0;
+  for (const auto& c : colliders_)
     if (c.distance(x, n) < contact) v = c.apply(v, n);
-  }
-  if (walls_.enabled && walls_.distance(x, n) < contact) {
-    Collider<Dim> wall = walls_.as_collider();
-    wall.friction = 0.0;
-    v = wall.apply(v, n);
-  }
+  if (walls_.enabled && walls_.distance(x, n) < contact) v = walls_.as_collider().apply(v, n);
   return v;
 }
 
@@ -637,7 +705,7 @@ bool Solver<Dim>::sticks(const Vec<Dim>& x) const {
 }
 
 template <int Dim>
-int Solver<Dim>::nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal) const {
+int Solver<Dim>::nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal, double& distance) const {
   int best_id = -1;
   double best = range;
   Vec<Dim> nrm;
@@ -648,6 +716,7 @@ int Solver<Dim>::nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& nor
   if (walls_.enabled) {
     const double phi = walls_.distance(x, nrm);
     if (phi < best) {
+      best = phi;
       normal = nrm;
       // wall faces after the colliders: 2 per axis, the low side first
       int axis = 0;
@@ -656,6 +725,7 @@ int Solver<Dim>::nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& nor
       best_id = static_cast<int>(colliders_.size()) + 2 * axis + (nrm[axis] > 0.0 ? 0 : 1);
     }
   }
+  distance = best;
   return best_id;
 }
 
@@ -667,38 +737,73 @@ void Solver<Dim>::boundary_pass(double dt) {
     const double range = kKernelSupport * correction_params_.a;
     contact_id_.assign(static_cast<size_t>(n), -1);
     contact_normal_.resize(static_cast<size_t>(n));
-    impulse_.resize(static_cast<size_t>(n));
+    contact_gap_.resize(static_cast<size_t>(n));
+    contact_impulse_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static) if (parallel_items(n))
     for (Index i = 0; i < n; ++i) {
       if (p_.kinematic[i]) continue;
-      contact_id_[i] = nearest_obstacle(p_.x[i], range, contact_normal_[i]);
-      // What the obstacles gave this particle in this step: the momentum pass's internal
-      // force (Σ f over a body is the obstacles' push, its internal forces cancel) and the
-      // contact condition's impulse.
+      contact_id_[i] = nearest_obstacle(p_.x[i], range, contact_normal_[i], contact_gap_[i]);
       const Vec<Dim> before = p_.u[i];
       p_.u[i] = constrain(p_.x[i], p_.u[i]);
-      impulse_[i] = p_.m[i] * ((p_.u[i] - before) + force_[i] * (dt / update_mass(i)));
+      contact_impulse_[i] = p_.m[i] * (p_.u[i] - before);
     }
-    coulomb_friction();
+    coulomb_friction(dt);
   }
   fill_ghosts_velocity();
 }
 
 template <int Dim>
-void Solver<Dim>::coulomb_friction() {
+bool Solver<Dim>::rubs(int o) const {
+  if (o >= 0) return colliders_[o].contact != Contact::Sticky && colliders_[o].friction > 0.0;
+  return walls_.contact != Contact::Sticky && walls_.friction > 0.0;
+}
+
+template <int Dim>
+void Solver<Dim>::obstacle_push() {
+  // An obstacle acts on the particles through its mirror ghosts (wall_ghosts.hpp). Ghost
+  // g's share of the internal forces on particle i is σ_i V_i ∇N_g(x_i) − σ_g V_g ∇N_i(x_g)
+  // (plus the pair pressure force between them): summed over every ghost it is Σ_i f_i
+  // exactly, because Σ_j ∇N_j(x_q) = 0 in every row (pair_table.hpp), so the bodies'
+  // internal forces cancel and what is left is what the obstacles deliver. Counted for
+  // the particles this piece owns, so that each pair counts once over the pieces.
+  const Index n = p_.size(), near = ghosts_.near, own = partition_.rows(n);
+  const int mats = static_cast<int>(materials_.size());
+  ghost_push_.assign(static_cast<size_t>(near * mats), Vec<Dim>::Zero());
+#pragma omp parallel for schedule(static) if (parallel_items(near))
+  for (Index g = 0; g < near; ++g) {
+    if (!rubs(ghosts_.obstacle[g])) continue;
+    const Index row = n + g;
+    for (Index t = neighbors_.offsets[row]; t < neighbors_.offsets[row + 1]; ++t) {
+      const Index i = neighbors_.indices[t];
+      if (i >= own || p_.kinematic[i]) continue;
+      const Index s = pairs_.mirror[t];  // the entry of row i for g
+      Vec<Dim> f = (wsigma_[i] * pairs_.G[s]) * wV_[i] - (wsigma_[row] * pairs_.G[t]) * wV_[row];
+      if (params_.number_density) f += pair_pressure_force(i, s);
+      // as momentum: the update divides the force by update_mass (1 when conservative)
+      ghost_push_[g * mats + p_.material[i]] += f * (p_.m[i] / update_mass(i));
+    }
+  }
+}
+
+template <int Dim>
+void Solver<Dim>::coulomb_friction(double dt) {
   // Coulomb friction per contact patch (a material touching one obstacle: a collider or
-  // one face of the domain): the patch's normal impulse J_n is what the obstacle actually
-  // delivered in this step, summed before it is rectified, and the friction impulse
-  // μ max(J_n, 0) is shared by the patch's contact particles in proportion to their mass,
-  // against each one's tangential velocity relative to the obstacle and at most stopping
-  // it. Per particle and rectified (before), the friction of a sliding elastic block
-  // depended on its height: 0.52–2.6 μg.
+  // one face of the domain), the same for walls and colliders. The patch's normal impulse
+  // J_n is what the obstacle delivered in this step, summed before it is rectified: its
+  // ghosts' push on the material (obstacle_push) and its contact conditions' impulses.
+  // The friction impulse μ max(J_n, 0) is shared by the patch's contact particles in
+  // proportion to their mass, against each one's tangential velocity relative to the
+  // obstacle and at most stopping it. Per particle and rectified, a sliding elastic
+  // block's friction depended on its height (0.52–2.6 μg); with J_n summed over the
+  // contact particles alone, a collider's friction carried only their weight (a block of
+  // 5–20 rows slowed at 0.4–0.1 μg, and balls slid instead of rolling).
   const Index n = p_.size();
+  const int colliders = static_cast<int>(colliders_.size());
   const int faces = walls_.enabled ? 2 * Dim : 0;
-  const int obstacles = static_cast<int>(colliders_.size()) + faces;
+  const int obstacles = colliders + faces;
   const int mats = static_cast<int>(materials_.size());
   auto friction_of = [&](int o) {
-    const bool wall = o >= static_cast<int>(colliders_.size());
+    const bool wall = o >= colliders;
     const Contact contact = wall ? walls_.contact : colliders_[o].contact;
     if (contact == Contact::Sticky) return 0.0;
     return wall ? walls_.friction : colliders_[o].friction;
@@ -706,39 +811,43 @@ void Solver<Dim>::coulomb_friction() {
   bool any = false;
   for (int o = 0; o < obstacles; ++o) any = any || friction_of(o) > 0.0;
   if (!any) return;
+  obstacle_push();
   // Serial sums in storage order: the same result for any thread count.
   std::vector<double> Jn(static_cast<size_t>(obstacles * mats), 0.0);
   std::vector<double> Mc(static_cast<size_t>(obstacles * mats), 0.0);
-  std::vector<double> touching(static_cast<size_t>(obstacles * mats), 0.0);
+  std::vector<double> slip(static_cast<size_t>(obstacles * mats * Dim), 0.0);  // Σ m s_t
+  for (Index g = 0; g < ghosts_.near; ++g) {
+    const int o = ghosts_.obstacle[g];
+    const Vec<Dim>& nrm = ghosts_.normal[g];
+    for (int m = 0; m < mats; ++m) {
+      const Vec<Dim>& push = ghost_push_[g * mats + m];
+      if (o >= 0) {
+        Jn[o * mats + m] += push.dot(nrm) * dt;
+        continue;
+      }
+      // a wall image pushes each face it mirrors along that face's normal
+      for (int k = 0; k < Dim; ++k)
+        if (nrm[k] != 0.0) Jn[(colliders + 2 * k + (nrm[k] > 0.0 ? 0 : 1)) * mats + m] += push[k] * nrm[k] * dt;
+    }
+  }
   // A distributed run sums over its owned rows, then over the pieces (partition.hpp).
   const Index own = partition_.rows(n);
-  for (Index i = 0; i < own; ++i)
-    if (contact_id_[i] >= 0) touching[contact_id_[i] * mats + p_.material[i]] = 1.0;
-  partition_.global_max(touching);
   for (Index i = 0; i < own; ++i) {
-    if (p_.kinematic[i]) continue;
-    const int m = p_.material[i];
-    // A wall face is a plane: every particle of the material counts (the body's internal
-    // forces cancel in the sum). A collider's normal varies: only the particles in its
-    // range count.
-    for (int f = 0; f < faces; ++f) {
-      const int o = static_cast<int>(colliders_.size()) + f;
-      if (!(touching[o * mats + m] > 0.0)) continue;
-      const int axis = f / 2;
-      const double sign = f % 2 == 0 ? 1.0 : -1.0;
-      Jn[o * mats + m] += sign * impulse_[i][axis];
-    }
     const int o = contact_id_[i];
     if (o < 0) continue;
-    Mc[o * mats + m] += p_.m[i];
-    if (o < static_cast<int>(colliders_.size())) Jn[o * mats + m] += impulse_[i].dot(contact_normal_[i]);
+    const int key = o * mats + p_.material[i];
+    Mc[key] += p_.m[i];
+    Jn[key] += contact_impulse_[i].dot(contact_normal_[i]);
+    const Vec<Dim> s = surface_slip(i, o < colliders ? colliders_[o].velocity : Vec<Dim>::Zero());
+    for (int k = 0; k < Dim; ++k) slip[key * Dim + k] += p_.m[i] * s[k];
   }
   if (partition_.active()) {
     std::vector<double> buf;
     pack_values(Jn, buf);
     pack_values(Mc, buf);
+    pack_values(slip, buf);
     partition_.global_sum(buf);
-    unpack_values(buf, unpack_values(buf, 0, Jn), Mc);
+    unpack_values(buf, unpack_values(buf, unpack_values(buf, 0, Jn), Mc), slip);
   }
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
@@ -747,14 +856,30 @@ void Solver<Dim>::coulomb_friction() {
     const double mu = friction_of(o);
     const int key = o * mats + p_.material[i];
     if (!(mu > 0.0) || !(Jn[key] > 0.0)) continue;
-    const Vec<Dim> vel = o < static_cast<int>(colliders_.size()) ? colliders_[o].velocity : Vec<Dim>::Zero();
+    // The patch's mean slip S; the same velocity change −min(|S|, μ J_n / M_c) S/|S| for
+    // every particle of the patch (on its tangent plane).
+    Vec<Dim> S;
+    for (int k = 0; k < Dim; ++k) S[k] = slip[key * Dim + k] / Mc[key];
+    const double t = S.norm();
+    if (!(t > 0.0)) continue;
+    const double dv = std::min(t, mu * Jn[key] / Mc[key]);
     const Vec<Dim>& nrm = contact_normal_[i];
-    const Vec<Dim> rel = p_.u[i] - vel;
-    const Vec<Dim> vt = rel - rel.dot(nrm) * nrm;
-    const double t = vt.norm();
-    const double dv = mu * Jn[key] / Mc[key];  // the same velocity change for the patch
-    if (t > 0.0) p_.u[i] -= vt * (std::min(t, dv) / t);
+    const Vec<Dim> St = S - S.dot(nrm) * nrm;
+    p_.u[i] -= St * (dv / t);
   }
+}
+
+template <int Dim>
+Vec<Dim> Solver<Dim>::surface_slip(Index i, const Vec<Dim>& obstacle_velocity) const {
+  // The tangential velocity, relative to the obstacle, of the body's surface at the foot
+  // x_i − φ n of contact particle i, u_i − φ L_i n to first order. Friction stops the
+  // patch's mean slip at the surface, not each particle's own tangential velocity: the
+  // rows of a rolling body above the contact move at ω φ, and stopping them one by one
+  // clamped a whole layer 2a thick to the obstacle (a disc on a slope stuck or rolled
+  // against a resistance).
+  const Vec<Dim>& nrm = contact_normal_[i];
+  const Vec<Dim> rel = p_.u[i] - obstacle_velocity - contact_gap_[i] * (p_.L[i] * nrm);
+  return rel - rel.dot(nrm) * nrm;
 }
 
 template <int Dim>

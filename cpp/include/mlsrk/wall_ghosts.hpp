@@ -10,6 +10,8 @@
 // wall pushes back with the fluid's own pressure. Corners of the domain box get the
 // composite images. Images are rebuilt every step from the particles they mirror.
 // Images that would fall outside their obstacle (thin or small obstacles) are dropped.
+// Each image remembers its obstacle and normal, so that the push the obstacle gives the
+// particles can be summed per contact patch (Coulomb friction, Solver::coulomb_friction).
 // Each image has a code naming what it mirrors (image[]): with its source it identifies
 // the image from one build to the next, which neighbor lists with a skin need
 // (neighbor_skin.hpp).
@@ -29,6 +31,11 @@ struct WallGhosts {
   std::vector<Mat<Dim>> reflection; // R (orthogonal, symmetric for one reflection)
   std::vector<Vec<Dim>> wall_velocity;
   std::vector<std::uint8_t> sticky;
+  // The obstacle: a collider's index, or −1 for the domain's walls; and its normal into
+  // the particles' side: a collider's at the source particle, or for the walls ±1 along
+  // each axis whose face the image mirrors (two or three at the box's edges and corners).
+  std::vector<int> obstacle;
+  std::vector<Vec<Dim>> normal;
   // What the image mirrors: for the domain's walls the mirrored axes (bit k) and their
   // side (bit Dim + k set for the upper face), for collider c the code kCollider + c.
   std::vector<std::int32_t> image;
@@ -80,6 +87,8 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
     Mat<Dim> R;
     Vec<Dim> v;
     bool sticky, near;
+    int obstacle;
+    Vec<Dim> n;
     std::int32_t code;
   };
   // Calls emit(image) for every image of particle i, in a fixed order.
@@ -101,12 +110,14 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
         ++count;
       }
       for (int subset = 1; subset < (1 << count); ++subset) {
-        Image im{xi, Mat<Dim>::Identity(), Vec<Dim>::Zero(), walls.contact == Contact::Sticky, true, 0};
+        Image im{xi, Mat<Dim>::Identity(), Vec<Dim>::Zero(), walls.contact == Contact::Sticky, true,
+                 -1, Vec<Dim>::Zero(), 0};
         for (int s = 0; s < count; ++s)
           if (subset & (1 << s)) {
             im.x[axes[s]] = mirror[s];
             im.R(axes[s], axes[s]) = -1.0;
             im.near = im.near && near_axis[s];
+            im.n[axes[s]] = upper[s] ? -1.0 : 1.0;  // into the box: the low face's points up
             im.code |= (1 << axes[s]) | (upper[s] ? 1 << (Dim + axes[s]) : 0);
           }
         emit(im);
@@ -125,7 +136,8 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       if (!(c.distance(xg, n_ghost) < 0.0)) continue;
       Image im{domain.wrap(xg),
                Mat<Dim>(Mat<Dim>::Identity() - 2.0 * nrm * nrm.transpose()), c.velocity,
-               c.contact == Contact::Sticky, phi < near_range, kCollider + static_cast<std::int32_t>(ci)};
+               c.contact == Contact::Sticky, phi < near_range, static_cast<int>(ci), nrm,
+               kCollider + static_cast<std::int32_t>(ci)};
       emit(im);
     }
   };
@@ -148,6 +160,8 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
   reflection.resize(static_cast<size_t>(total));
   wall_velocity.resize(static_cast<size_t>(total));
   sticky.resize(static_cast<size_t>(total));
+  obstacle.resize(static_cast<size_t>(total));
+  normal.resize(static_cast<size_t>(total));
   image.resize(static_cast<size_t>(total));
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
@@ -159,6 +173,8 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       reflection[k] = im.R;
       wall_velocity[k] = im.v;
       sticky[k] = im.sticky ? 1 : 0;
+      obstacle[k] = im.obstacle;
+      normal[k] = im.n;
       image[k] = im.code;
     });
   }
