@@ -483,13 +483,7 @@ void Solver<Dim>::update_patch_spin() {
     spin[key[i]] += (0.5 * p_.m[i]) * (p_.L[i] - p_.L[i].transpose());
     mass[key[i]] += p_.m[i];
   }
-  if (partition_.active()) {
-    std::vector<double> buf;
-    pack_values(spin, buf);
-    pack_values(mass, buf);
-    partition_.global_sum(buf);
-    unpack_values(buf, unpack_values(buf, 0, spin), mass);
-  }
+  sum_over_pieces(partition_, spin, mass);
   for (int k = 0; k < keys; ++k)
     if (mass[k] > 0.0) spin[k] /= mass[k];
   patch_spin_ = std::move(spin);
@@ -841,14 +835,7 @@ void Solver<Dim>::coulomb_friction(double dt) {
     const Vec<Dim> s = surface_slip(i, o < colliders ? colliders_[o].velocity : Vec<Dim>::Zero());
     for (int k = 0; k < Dim; ++k) slip[key * Dim + k] += p_.m[i] * s[k];
   }
-  if (partition_.active()) {
-    std::vector<double> buf;
-    pack_values(Jn, buf);
-    pack_values(Mc, buf);
-    pack_values(slip, buf);
-    partition_.global_sum(buf);
-    unpack_values(buf, unpack_values(buf, unpack_values(buf, 0, Jn), Mc), slip);
-  }
+  sum_over_pieces(partition_, Jn, Mc, slip);
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) {
     const int o = contact_id_[i];

@@ -40,14 +40,7 @@ void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<doubl
     mx[c] += m[i] * x[i];
     p[c] += m[i] * du[i];
   }
-  if (part.active()) {
-    std::vector<double> buf;
-    pack_values(mass, buf);
-    pack_values(mx, buf);
-    pack_values(p, buf);
-    part.global_sum(buf);
-    unpack_values(buf, unpack_values(buf, unpack_values(buf, 0, mass), mx), p);
-  }
+  sum_over_pieces(part, mass, mx, p);
   for (size_t c = 0; c < k; ++c) {
     p[c] /= mass[c];   // velocity c_C
     mx[c] /= mass[c];  // center x̄_C
@@ -66,13 +59,7 @@ void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<doubl
       torque[c] += m[i] * (r[0] * du[i][1] - r[1] * du[i][0]);
       inertia[c] += m[i] * r.squaredNorm();
     }
-    if (part.active()) {
-      std::vector<double> buf;
-      pack_values(torque, buf);
-      pack_values(inertia, buf);
-      part.global_sum(buf);
-      unpack_values(buf, unpack_values(buf, 0, torque), inertia);
-    }
+    sum_over_pieces(part, torque, inertia);
     for (size_t c = 0; c < k; ++c) torque[c] = inertia[c] > 0.0 ? torque[c] / inertia[c] : 0.0;
     for (size_t i = 0; i < n; ++i) {
       const Index c = label[i];
@@ -90,13 +77,7 @@ void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<doubl
       torque[c] += m[i] * r.cross(du[i]);
       inertia[c] += m[i] * (r.squaredNorm() * Mat<3>::Identity() - r * r.transpose());
     }
-    if (part.active()) {
-      std::vector<double> buf;
-      pack_values(torque, buf);
-      pack_values(inertia, buf);
-      part.global_sum(buf);
-      unpack_values(buf, unpack_values(buf, 0, torque), inertia);
-    }
+    sum_over_pieces(part, torque, inertia);
     // A component on a line (or a single particle) has a singular inertia: solve in the
     // least-squares sense.
     for (size_t c = 0; c < k; ++c) torque[c] = inertia[c].completeOrthogonalDecomposition().solve(torque[c]);
@@ -128,13 +109,7 @@ void remove_drift_torque(const std::vector<Vec<Dim>>& u, const std::vector<doubl
       torque[c] += m[i] * (drift[i][0] * u[i][1] - drift[i][1] * u[i][0]);
       K[c] += m[i] * u[i].squaredNorm();
     }
-    if (part.active()) {
-      std::vector<double> buf;
-      pack_values(torque, buf);
-      pack_values(K, buf);
-      part.global_sum(buf);
-      unpack_values(buf, unpack_values(buf, 0, torque), K);
-    }
+    sum_over_pieces(part, torque, K);
     // (λ R u) × u = −λ |u|², R u = (−u_y, u_x)
     for (size_t c = 0; c < k; ++c) torque[c] = K[c] > 0.0 ? -torque[c] / K[c] : 0.0;
     for (size_t i = 0; i < n; ++i) {
@@ -150,13 +125,7 @@ void remove_drift_torque(const std::vector<Vec<Dim>>& u, const std::vector<doubl
       torque[c] += m[i] * drift[i].cross(u[i]);
       K[c] += m[i] * (u[i].squaredNorm() * Mat<3>::Identity() - u[i] * u[i].transpose());
     }
-    if (part.active()) {
-      std::vector<double> buf;
-      pack_values(torque, buf);
-      pack_values(K, buf);
-      part.global_sum(buf);
-      unpack_values(buf, unpack_values(buf, 0, torque), K);
-    }
+    sum_over_pieces(part, torque, K);
     // Σ m (δ − b × u) × u = T − Σ m (b × u) × u = T + K b = 0
     for (size_t c = 0; c < k; ++c) torque[c] = K[c].completeOrthogonalDecomposition().solve(Vec<3>(-torque[c]));
     for (size_t i = 0; i < n; ++i) {

@@ -60,4 +60,16 @@ size_t unpack_values(const std::vector<double>& in, size_t at, std::vector<T>& v
   return at;
 }
 
+// Sums each of the vectors over the pieces of a distributed run in one reduction (nothing
+// when the run is in one process).
+template <class... Ts>
+void sum_over_pieces(const Partition& part, std::vector<Ts>&... vs) {
+  if (!part.active()) return;
+  std::vector<double> buf;
+  (pack_values(vs, buf), ...);
+  part.global_sum(buf);
+  size_t at = 0;
+  ((at = unpack_values(buf, at, vs)), ...);
+}
+
 }  // namespace mlsrk
