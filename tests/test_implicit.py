@@ -263,13 +263,11 @@ def test_phase_field_and_summary_with_implicit_steps():
     assert np.allclose(sim.phase_field_totals(), total0, rtol=1e-12, atol=1e-15)
 
 
-@pytest.mark.xfail(strict=True, raises=mlsrk.DivergenceError, reason=(
-    "known bug: with implicit steps the default scene runs away at t = 0.43 s (step 306, "
-    "frames at 30 fps) when a splash particle reaches the tank's ceiling (y = 0.6 m, "
-    "walls 'separate'): its speed goes 3 -> 8 -> 1.9e8 m/s in two steps, the CG solves "
-    "converged (residual < 1e-4). The same scene with the ceiling at 1.2 m runs to 2 s in "
-    "1796 steps (explicit: 15550). Not isolated further (docs/design.md §11)"))
 def test_default_scene_runs_with_implicit_steps():
+    """The default scene with implicit steps, frame by frame to 0.5 s. At
+    implicit_tolerance = 1e-4 it ran away at t = 0.43 s: a lone splash particle at the
+    ceiling went 3 -> 8 -> 1.9e8 m/s, its row unconverged inside a small global residual
+    (docs/design.md §11). Measured at 1e-5: runs to 2 s in 1065 steps (explicit 15550)."""
     import importlib.resources
     from mlsrk import scene_file
     path = importlib.resources.files("mlsrk") / "scenes" / "default.toml"
@@ -278,3 +276,4 @@ def test_default_scene_runs_with_implicit_steps():
     for t in np.arange(1, 16) / 30:  # to 0.5 s, frame by frame as `mlsrk run` does
         sim.advance(t)
     assert np.isfinite(sim.velocities).all()
+    assert np.linalg.norm(sim.velocities, axis=1).max() < 2.0 * np.sqrt(2 * 9.81 * 0.4)
