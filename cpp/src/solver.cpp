@@ -502,7 +502,7 @@ Vec<Dim> Solver<Dim>::ghost_velocity(Index g) const {
   // vorticity at the wall.
   const Index src = ghosts_.source[g];
   const Vec<Dim> v = ghosts_.velocity(g, p_.u[src]);
-  const int o = ghosts_.obstacle[g];
+  const int o = ghosts_.obstacle(g);
   if (patch_spin_.empty() || !rubs(o) || materials_[p_.material[src]].kind == MaterialKind::Fluid) return v;
   // the patch: a collider's, or the one face a wall image mirrors (none at edges, corners)
   int patch = o;
@@ -765,7 +765,7 @@ void Solver<Dim>::obstacle_push() {
   ghost_push_.assign(static_cast<size_t>(near * mats), Vec<Dim>::Zero());
 #pragma omp parallel for schedule(static) if (parallel_items(near))
   for (Index g = 0; g < near; ++g) {
-    if (!rubs(ghosts_.obstacle[g])) continue;
+    if (!rubs(ghosts_.obstacle(g))) continue;
     const Index row = n + g;
     for (Index t = neighbors_.offsets[row]; t < neighbors_.offsets[row + 1]; ++t) {
       const Index i = neighbors_.indices[t];
@@ -811,7 +811,7 @@ void Solver<Dim>::coulomb_friction(double dt) {
   std::vector<double> Mc(static_cast<size_t>(obstacles * mats), 0.0);
   std::vector<double> slip(static_cast<size_t>(obstacles * mats * Dim), 0.0);  // Σ m s_t
   for (Index g = 0; g < ghosts_.near; ++g) {
-    const int o = ghosts_.obstacle[g];
+    const int o = ghosts_.obstacle(g);
     const Vec<Dim>& nrm = ghosts_.normal[g];
     for (int m = 0; m < mats; ++m) {
       const Vec<Dim>& push = ghost_push_[g * mats + m];

@@ -31,15 +31,16 @@ struct WallGhosts {
   std::vector<Mat<Dim>> reflection; // R (orthogonal, symmetric for one reflection)
   std::vector<Vec<Dim>> wall_velocity;
   std::vector<std::uint8_t> sticky;
-  // The obstacle: a collider's index, or −1 for the domain's walls; and its normal into
-  // the particles' side: a collider's at the source particle, or for the walls ±1 along
-  // each axis whose face the image mirrors (two or three at the box's edges and corners).
-  std::vector<int> obstacle;
+  // The image's normal into the particles' side: a collider's at the source particle, or
+  // for the walls ±1 along each axis whose face the image mirrors (two or three at the
+  // box's edges and corners).
   std::vector<Vec<Dim>> normal;
   // What the image mirrors: for the domain's walls the mirrored axes (bit k) and their
   // side (bit Dim + k set for the upper face), for collider c the code kCollider + c.
   std::vector<std::int32_t> image;
   static constexpr std::int32_t kCollider = 64;
+  // The obstacle image g mirrors: a collider's index, or −1 for the domain's walls.
+  int obstacle(Index g) const { return image[g] >= kCollider ? image[g] - kCollider : -1; }
   // Ghosts [0, near) mirror particles within one support of the wall: only these can be
   // neighbors of real particles, so only these need a correction of their own.
   Index near = 0;
@@ -87,7 +88,6 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
     Mat<Dim> R;
     Vec<Dim> v;
     bool sticky, near;
-    int obstacle;
     Vec<Dim> n;
     std::int32_t code;
   };
@@ -111,7 +111,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       }
       for (int subset = 1; subset < (1 << count); ++subset) {
         Image im{xi, Mat<Dim>::Identity(), Vec<Dim>::Zero(), walls.contact == Contact::Sticky, true,
-                 -1, Vec<Dim>::Zero(), 0};
+                 Vec<Dim>::Zero(), 0};
         for (int s = 0; s < count; ++s)
           if (subset & (1 << s)) {
             im.x[axes[s]] = mirror[s];
@@ -136,7 +136,7 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       if (!(c.distance(xg, n_ghost) < 0.0)) continue;
       Image im{domain.wrap(xg),
                Mat<Dim>(Mat<Dim>::Identity() - 2.0 * nrm * nrm.transpose()), c.velocity,
-               c.contact == Contact::Sticky, phi < near_range, static_cast<int>(ci), nrm,
+               c.contact == Contact::Sticky, phi < near_range, nrm,
                kCollider + static_cast<std::int32_t>(ci)};
       emit(im);
     }
@@ -160,7 +160,6 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
   reflection.resize(static_cast<size_t>(total));
   wall_velocity.resize(static_cast<size_t>(total));
   sticky.resize(static_cast<size_t>(total));
-  obstacle.resize(static_cast<size_t>(total));
   normal.resize(static_cast<size_t>(total));
   image.resize(static_cast<size_t>(total));
 #pragma omp parallel for schedule(static) if (parallel_items(n))
@@ -173,7 +172,6 @@ void WallGhosts<Dim>::build(const std::vector<Vec<Dim>>& xs,
       reflection[k] = im.R;
       wall_velocity[k] = im.v;
       sticky[k] = im.sticky ? 1 : 0;
-      obstacle[k] = im.obstacle;
       normal[k] = im.n;
       image[k] = im.code;
     });
