@@ -603,44 +603,7 @@ void Solver<Dim>::stress_pass() {
 }
 
 template <int Dim>
-void Solver<Dim>::force_gather() {
-  const Index n = p_.size();
-  force_.resize(static_cast<size_t>(n));
-  lumped_.resize(static_cast<size_t>(n));
-  // f_i = −Σ_j σ_j ∇N_i(x_j) V_j (docs/design.md §2): ∇N_i(x_j) is the mirrored entry of
-  // the pair table. Σ_i f_i = 0 because Σ_i ∇N_i(x_j) = 0, and Σ_i x_i × f_i = 0 because
-  // Σ_i (x_i − x_j) ⊗ ∇N_i(x_j) = I and σ is symmetric.
-#pragma omp parallel for schedule(static) if (parallel_rows(n))
-  for (Index i = 0; i < n; ++i) {
-    Vec<Dim> f = Vec<Dim>::Zero();
-    double mass = 0.0;
-    for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
-      const Index j = neighbors_.indices[s];
-      if (j >= rows_) continue;  // a far ghost (only around strongly curved obstacles)
-      const Index t = pairs_.mirror[s];
-      const Vec<Dim> fj = -(wsigma_[j] * pairs_.G[t]) * wV_[j];
-      f += fj;
-      mass += pairs_.N[t] * wm_[j];
-    }
-    if (params_.number_density)
-      for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s)
-        if (neighbors_.indices[s] != i) f += pair_pressure_force(i, s);
-    force_[i] = f;
-    lumped_[i] = mass;
-  }
-  if (lagrangian_.active()) {
-    // f_i = −Σ_j V0_j P_j ∇_X N_i(X_j) and the hourglass control (total_lagrangian.hpp)
-    std::vector<double> E(materials_.size());
-    for (size_t k = 0; k < materials_.size(); ++k) {
-      const MaterialParams& m = materials_[k];
-      E[k] = m.mu * (3.0 * m.lambda + 2.0 * m.mu) / (m.lambda + m.mu);
-    }
-    lagrangian_.add_forces(p_, domain_, correction_params_.a, params_.hourglass, E, force_);
-  }
-}
-
-template <int Dim>
-Vec<Dim> Solver<Dim>::pair_pressure_force(Index i, Index s) const {
+inline Vec<Dim> Solver<Dim>::pair_pressure_force(Index i, Index s) const {
   // f_i = −Σ_j (p_i V_i² + p_j V_j²) W'(r_ij) e_ij / (κ C) (number_density.hpp); a
   // neighbor of another material takes the fluid particle's pressure.
   // W'(r)/r comes from the volume pass for fluid rows (nd_dwr_), and is evaluated here
@@ -655,6 +618,45 @@ Vec<Dim> Solver<Dim>::pair_pressure_force(Index i, Index s) const {
   const Vec<Dim> d = domain_.displacement(wx_[j], p_.x[i]);  // x_i − x_j
   const double dwr = fluid_i ? nd_dwr_[s] : radial_kernel_derivative_over_r(d.norm(), 1.0 / correction_params_.a);
   return -(term * dwr * (1.0 / (nd_kappa_ * nd_C_))) * d;
+}
+
+template <int Dim>
+void Solver<Dim>::force_gather() {
+  const Index n = p_.size();
+  force_.resize(static_cast<size_t>(n));
+  lumped_.resize(static_cast<size_t>(n));
+  // f_i = −Σ_j σ_j ∇N_i(x_j) V_j (docs/design.md §2): ∇N_i(x_j) is the mirrored entry of
+  // the pair table. Σ_i f_i = 0 because Σ_i ∇N_i(x_j) = 0, and Σ_i x_i × f_i = 0 because
+  // Σ_i (x_i − x_j) ⊗ ∇N_i(x_j) = I and σ is symmetric.
+  const bool number_density = params_.number_density;
+#pragma omp parallel for schedule(static) if (parallel_rows(n))
+  for (Index i = 0; i < n; ++i) {
+    Vec<Dim> f = Vec<Dim>::Zero();
+    double mass = 0.0;
+    // One sweep over the row: the Galerkin term through the mirrored entry, and the
+    // number-density pair force (inlined; a second sweep with an out-of-line call per
+    // pair cost a third of the momentum pass in 3D).
+    for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+      const Index j = neighbors_.indices[s];
+      if (j < rows_) {  // a far ghost has no row (only around strongly curved obstacles)
+        const Index t = pairs_.mirror[s];
+        f -= (wsigma_[j] * pairs_.G[t]) * wV_[j];
+        mass += pairs_.N[t] * wm_[j];
+      }
+      if (number_density && j != i) f += pair_pressure_force(i, s);
+    }
+    force_[i] = f;
+    lumped_[i] = mass;
+  }
+  if (lagrangian_.active()) {
+    // f_i = −Σ_j V0_j P_j ∇_X N_i(X_j) and the hourglass control (total_lagrangian.hpp)
+    std::vector<double> E(materials_.size());
+    for (size_t k = 0; k < materials_.size(); ++k) {
+      const MaterialParams& m = materials_[k];
+      E[k] = m.mu * (3.0 * m.lambda + 2.0 * m.mu) / (m.lambda + m.mu);
+    }
+    lagrangian_.add_forces(p_, domain_, correction_params_.a, params_.hourglass, E, force_);
+  }
 }
 
 template <int Dim>
