@@ -64,12 +64,13 @@ def test_colliding_disks_conserve_momentum(frac):
     assert r["min_J"] > 0.2
 
 
-def test_collision_at_eight_times_sound_speed_fails_with_a_clear_error():
-    """At ±8c the disks shatter; the run diverges (step 79 today; the talk's scheme
-    diverged at ±4c, step 45, and before the pair table at ±c; the conservative scheme
-    runs through ±4c with J down to 1e-4), and it must do so with a DivergenceError naming
-    the step and the ids, every state before it finite."""
-    r = stress.run_collision(8.0, 2, dx=0.01)
+def test_collision_at_sixteen_times_sound_speed_fails_with_a_clear_error():
+    """At ±16c the disks shatter; the run diverges (step 27 today; the talk's scheme
+    diverged at ±4c, step 45, and before the pair table at ±c; with kernel_scale 1 the
+    conservative scheme diverged at ±8c, step 79; at the default 0.99 it runs through ±8c
+    and ±12c with J down to 7e-7 and 9e-8), and it must do so with a DivergenceError
+    naming the step and the ids, every state before it finite."""
+    r = stress.run_collision(16.0, 2, dx=0.01)
     show(r)
     print(r["divergence_message"])
     assert not r["silent_nan"]

@@ -20,7 +20,7 @@ namespace mlsrk {
 
 struct SolverParams {
   double spacing = 0.01;
-  double kernel_scale = 1.0;
+  double kernel_scale = 0.99;
   double regularization = 1e-3;
   double guard = 1e-3;
   bool conservative = true;
@@ -78,7 +78,9 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
       {"spacing", &SolverParams::spacing, 0.0, inf, true, false, "m",
        "particle spacing Δx: sampling of shapes, kernel scale and time step"},
       {"kernel_scale", &SolverParams::kernel_scale, 0.9, 4.0, false, false, "a/Δx",
-       "kernel scale a in spacings; support |x_i − x|_k < 2a (docs/design.md §1)", {},
+       "kernel scale a in spacings; support |x_i − x|_k < 2a (docs/design.md §1); 0.99 "
+       "keeps the lattice's second ring (at 2Δx) out of the support of a body compressed by "
+       "less than 1 % (docs/design.md §13)", {},
        "below 0.9 spacings the kernel support holds too few neighbours: an elastic block on "
        "a jittered lattice blows up within 0.4 s"},
       {"regularization", &SolverParams::regularization, 0.0, inf, false, false, "1",
