@@ -264,10 +264,11 @@ def test_phase_field_and_summary_with_implicit_steps():
 
 
 def test_default_scene_runs_with_implicit_steps():
-    """The default scene with implicit steps, frame by frame to 0.5 s. At
-    implicit_tolerance = 1e-4 it ran away at t = 0.43 s: a lone splash particle at the
-    ceiling went 3 -> 8 -> 1.9e8 m/s, its row unconverged inside a small global residual
-    (docs/design.md §11). Measured at 1e-5: runs to 2 s in 1065 steps (explicit 15550)."""
+    """The default scene with implicit steps, frame by frame to 0.5 s. With CG's global
+    residual test alone (implicit_tolerance 1e-4) it ran away at t = 0.43 s: a lone splash
+    particle at the ceiling went 3 -> 8 -> 1.9e8 m/s, its row unconverged inside a small
+    global residual (docs/design.md §11). With the row test, measured: runs to 2 s in
+    1129 steps (explicit 15550), 29 876 CG iterations."""
     import importlib.resources
     from mlsrk import scene_file
     path = importlib.resources.files("mlsrk") / "scenes" / "default.toml"

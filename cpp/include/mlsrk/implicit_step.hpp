@@ -74,8 +74,11 @@ double blocked_sum(Index n, F f, bool parallel) {
 
 // Preconditioned conjugate gradients for A x = b (A symmetric positive definite), x the
 // initial guess on entry. apply(x, y) sets y = A x; inv_diag is the Jacobi preconditioner.
-// Rows with inv_diag = 0 are held fixed. Stops at ‖r‖ ≤ tol ‖b‖. Returns the iterations
-// taken; `residual` receives ‖r‖/‖b‖ (0 when b = 0).
+// Rows with inv_diag = 0 are held fixed. Stops at ‖r‖ ≤ tol ‖b‖ once every row also has
+// |r_i| d_i⁻¹ ≤ tol max_j |b_j| d_j⁻¹ (d⁻¹ = inv_diag): each row's velocity error within tol
+// of the largest velocity change. ‖r‖ alone is global: a lone splash particle's row stayed
+// unconverged inside a small ‖r‖ and the default scene ran away (docs/design.md §11).
+// Returns the iterations taken; `residual` receives ‖r‖/‖b‖ (0 when b = 0).
 template <int Dim, class Apply>
 Index conjugate_gradient(Apply apply, const std::vector<double>& inv_diag, const std::vector<Vec<Dim>>& b,
                          std::vector<Vec<Dim>>& x, double tol, Index max_iterations, bool parallel,
@@ -95,8 +98,16 @@ Index conjugate_gradient(Apply apply, const std::vector<double>& inv_diag, const
   double rz = blocked_sum(n, [&](Index i) { return r[i].dot(z[i]); }, parallel);
   double rr = blocked_sum(n, [&](Index i) { return r[i].squaredNorm(); }, parallel);
   const double goal = tol * tol * bb;
+  auto row_max = [&](const std::vector<Vec<Dim>>& v) {
+    double m = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : m) if (parallel)
+    for (Index i = 0; i < n; ++i) m = std::max(m, inv_diag[i] * v[i].norm());
+    return m;
+  };
+  const double row_goal = tol * row_max(b);
+  double row = row_max(r);
   Index k = 0;
-  while (rr > goal && k < max_iterations) {
+  while ((rr > goal || row > row_goal) && k < max_iterations) {
     apply(p, q);
     const double pq = blocked_sum(n, [&](Index i) { return inv_diag[i] > 0.0 ? p[i].dot(q[i]) : 0.0; }, parallel);
     if (!(pq > 0.0)) break;  // not positive definite along p (or NaN): reported by residual
@@ -110,6 +121,7 @@ Index conjugate_gradient(Apply apply, const std::vector<double>& inv_diag, const
     }
     const double rz_new = blocked_sum(n, [&](Index i) { return r[i].dot(z[i]); }, parallel);
     rr = blocked_sum(n, [&](Index i) { return r[i].squaredNorm(); }, parallel);
+    row = row_max(r);
     const double beta = rz_new / rz;
     rz = rz_new;
 #pragma omp parallel for schedule(static) if (parallel)

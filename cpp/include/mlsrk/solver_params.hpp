@@ -36,7 +36,7 @@ struct SolverParams {
   double shifting = 0.0;
   double damping = 0.0;
   bool implicit = false;  // the table's time_integration: "explicit" (false) or "implicit"
-  double implicit_tolerance = 1e-5;
+  double implicit_tolerance = 1e-4;
   int implicit_max_iterations = 200;
   double hourglass = 10.0;  // α of the total-Lagrangian hourglass control (total_lagrangian.hpp)
 };
@@ -146,9 +146,10 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
        "materials keep their elastic wave limit; implicit_step.hpp, docs/design.md §11)",
        {"explicit", "implicit"}},
       {"implicit_tolerance", &SolverParams::implicit_tolerance, 0.0, 1.0, true, true, "1",
-       "relative residual ‖r‖/‖b‖ at which the implicit step's conjugate gradients stop "
-       "(1e-5: at 1e-4 a lone splash particle's row, a small share of ‖r‖, stayed "
-       "unconverged and the default scene ran away at t = 0.43 s; docs/design.md §11)"},
+       "relative residual ‖r‖/‖b‖ at which the implicit step's conjugate gradients stop, "
+       "once every row's velocity error is also within this share of the largest velocity "
+       "change (without that row test a lone splash particle's row stayed unconverged and "
+       "the default scene ran away; docs/design.md §11)"},
       {"implicit_max_iterations", &SolverParams::implicit_max_iterations, 1.0, inf, false, false, "",
        "conjugate-gradient iterations per implicit step; a step that has not reached "
        "implicit_tolerance by then stops the run with an error naming the step"},
