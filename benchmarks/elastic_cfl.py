@@ -1,6 +1,7 @@
 """The CFL factor on the elastic cases (issue 13 item 6): the oscillating plate of
 mlsrk.validation.oscillating_plate (3 and 5 particles through the thickness) and the
-vibrating plate of tests/test_solver.py::test_elastic_vibration_gains_no_energy at each
+vibrating plate of
+tests/time_stepping/test_solver.py::test_elastic_vibration_gains_no_energy at each
 cfl: energy ratio, period, tip amplitude, J range, steps, or the DivergenceError. Writes
 benchmarks/out/<--name>.
 

@@ -25,7 +25,7 @@ steady to 6 s (−27.7 / −19.5 % then). Without
 g (sin θ − tan φ cos θ) = 1.09 m/s², reported as the control.
 
 Writes benchmarks/out/sand_mu_i.json and sand_mu_i.png. Quick version:
-tests/test_plasticity.py::test_mu_i_layer_reaches_bagnold_flow.
+tests/materials/test_plasticity.py::test_mu_i_layer_reaches_bagnold_flow.
 
     python benchmarks/sand_mu_i.py [--spacings 0.01 0.005] [--until 6] [--threads 1]
 """

@@ -1,15 +1,17 @@
-# The core library: one concept per file, instantiated for 2D and 3D.
+# The core library: one concept per file, instantiated for 2D and 3D, in one folder per module
+# (core, approximation, materials, boundaries, phase_field, time_stepping) under include/mlsrk/
+# (headers, included as "mlsrk/<module>/X.hpp") and src/ (the modules that have sources).
 add_library(mlsrk_core STATIC
-  src/neighbor_grid.cpp
-  src/neighbor_skin.cpp
-  src/correction.cpp
-  src/fused_correction.cpp
-  src/pair_table.cpp
-  src/shape_functions.cpp
-  src/phase_field.cpp
-  src/solver.cpp
-  src/implicit_step.cpp
-  src/total_lagrangian.cpp
+  src/approximation/neighbor_grid.cpp
+  src/approximation/neighbor_skin.cpp
+  src/approximation/correction.cpp
+  src/approximation/fused_correction.cpp
+  src/approximation/pair_table.cpp
+  src/approximation/shape_functions.cpp
+  src/phase_field/phase_field.cpp
+  src/time_stepping/solver.cpp
+  src/time_stepping/implicit_step.cpp
+  src/time_stepping/total_lagrangian.cpp
 )
 target_include_directories(mlsrk_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mlsrk_core PUBLIC Eigen3::Eigen)

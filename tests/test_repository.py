@@ -1,6 +1,8 @@
 """The repository keeps its own references straight: code comments cite sections of
-docs/design.md that exist (no external DESIGN.md), benchmarks/out holds only results
-(JSON and their plots, matching .gitignore) and every result file the docs cite is there."""
+docs/design.md that exist (no external DESIGN.md), every file of the code and its tests
+cited by path (cpp/..., python/..., tests/...) is there (the module folders, README
+"Layout"), benchmarks/out holds only results (JSON and their plots, matching .gitignore)
+and every result file the docs cite is there."""
 
 import pathlib
 import re
@@ -39,6 +41,17 @@ def test_design_citations_name_existing_sections():
             if sec not in sections:
                 bad.append(f"{p.relative_to(ROOT)}: docs/design.md §{sec} does not exist")
     assert not bad, "\n".join(bad)
+
+
+def test_cited_code_and_test_files_exist():
+    cited = re.compile(r"(?<![\w/.<-])((?:cpp|python|tests)/[\w./-]*\.\w+)")
+    missing = []
+    for p, text in texts():
+        for path in cited.findall(text):
+            path = path.rstrip(".")
+            if not (ROOT / path).exists():
+                missing.append(f"{p.relative_to(ROOT)}: {path}")
+    assert not missing, "\n".join(missing)
 
 
 def test_benchmark_out_holds_results_and_cited_ones_exist():

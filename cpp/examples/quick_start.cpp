@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "mlsrk/solver.hpp"
+#include "mlsrk/time_stepping/solver.hpp"
 
 int main() {
   using namespace mlsrk;

@@ -1,21 +1,24 @@
-# C++ unit tests, one executable per concept, run with ctest.
+# C++ unit tests, one executable per concept, in the module folder of what they test
+# (as include/mlsrk/<module>/), run with ctest. check.hpp and lattice.hpp are shared.
 set(MLSRK_CPP_TESTS
-  test_kernel
-  test_neighbor_grid
-  test_neighbor_skin
-  test_correction
-  test_pair_table
-  test_fused_correction
-  test_threads
-  test_svd
-  test_return_mapping
-  test_phase_field
-  test_solver_params
-  test_particle_fields
-  test_material_models
+  core/test_particle_fields
+  approximation/test_kernel
+  approximation/test_neighbor_grid
+  approximation/test_neighbor_skin
+  approximation/test_correction
+  approximation/test_pair_table
+  approximation/test_fused_correction
+  approximation/test_threads
+  materials/test_svd
+  materials/test_return_mapping
+  materials/test_material_models
+  phase_field/test_phase_field
+  time_stepping/test_solver_params
 )
-foreach(name IN LISTS MLSRK_CPP_TESTS)
-  add_executable(${name} ${name}.cpp check.hpp lattice.hpp)
+foreach(path IN LISTS MLSRK_CPP_TESTS)
+  get_filename_component(name ${path} NAME)
+  add_executable(${name} ${path}.cpp check.hpp lattice.hpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE mlsrk_core)
   add_test(NAME ${name} COMMAND ${name})
 endforeach()

@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "mlsrk/types.hpp"
+#include "mlsrk/core/types.hpp"
 
 namespace mlsrk::test {
 

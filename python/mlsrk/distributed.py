@@ -10,7 +10,7 @@ Solver::step), so with that depth the owned particles' step is the single-proces
 the halo rows go stale from the outside in and are dropped after the step. The few
 global operations of a step (the momentum projections per connected component, the
 Coulomb friction per contact patch, the shifting's U_max) are callbacks of the core's
-Partition (cpp/include/mlsrk/partition.hpp), implemented here with allreduces
+Partition (cpp/include/mlsrk/time_stepping/partition.hpp), implemented here with allreduces
 (mlsrk._components joins the components). The time step is the minimum over the
 processes of the core's stable_dt, which is the single-process one exactly.
 

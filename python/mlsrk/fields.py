@@ -31,8 +31,8 @@ class FieldInfo:
         return f"{self.name} ({self.units})" if self.units not in ("", "1") else self.name
 
 
-#: The core's per-particle field table (cpp/include/mlsrk/particles.hpp, for_each_field, and
-#: particle_fields.hpp): one dict per field with name (the core's view and checkpoint
+#: The core's per-particle field table (cpp/include/mlsrk/core/particles.hpp, for_each_field,
+#: and particle_fields.hpp): one dict per field with name (the core's view and checkpoint
 #: dataset), frame_name (in results files, "" if not written), shape ("scalar", "vector",
 #: "matrix", "phases"), dtype, unit, doc, checkpoint, when ("always", "plastic",
 #: "mixture": which scenes' frames hold it) and positive.

@@ -15,8 +15,8 @@ import numpy as np
 from . import _core, _validate
 
 
-#: The core's material models (cpp/include/mlsrk/material_models.hpp): name, paper, kind,
-#: doc, plastic, fluid_phases and the parameters (name, default, range, unit, doc).
+#: The core's material models (cpp/include/mlsrk/materials/material_models.hpp): name, paper,
+#: kind, doc, plastic, fluid_phases and the parameters (name, default, range, unit, doc).
 MODELS: dict = {m["name"]: m for m in _core.material_models()}
 
 

@@ -1,5 +1,6 @@
 """mlsrk.PhaseField: Cahn–Hilliard evolution of the particles' concentrations
-(docs/design.md §10; the equations and discretization are in cpp/include/mlsrk/phase_field.hpp)."""
+(docs/design.md §10; the equations and discretization are in
+cpp/include/mlsrk/phase_field/phase_field.hpp)."""
 
 from __future__ import annotations
 

@@ -8,11 +8,11 @@
 #include <omp.h>
 #endif
 
-#include "mlsrk/correction.hpp"
-#include "mlsrk/neighbor_grid.hpp"
-#include "mlsrk/parallel.hpp"
-#include "mlsrk/number_density.hpp"
-#include "mlsrk/shape_functions.hpp"
+#include "mlsrk/approximation/correction.hpp"
+#include "mlsrk/approximation/neighbor_grid.hpp"
+#include "mlsrk/approximation/shape_functions.hpp"
+#include "mlsrk/core/parallel.hpp"
+#include "mlsrk/materials/number_density.hpp"
 #include "numpy_util.hpp"
 
 namespace mlsrk::bind {

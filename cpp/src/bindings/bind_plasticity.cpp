@@ -4,9 +4,9 @@
 // fluid_J_at_pressure, mix_params.
 #include <pybind11/stl.h>
 
-#include "mlsrk/mixture.hpp"
-#include "mlsrk/return_mapping.hpp"
-#include "mlsrk/svd.hpp"
+#include "mlsrk/materials/mixture.hpp"
+#include "mlsrk/materials/return_mapping.hpp"
+#include "mlsrk/materials/svd.hpp"
 #include "numpy_util.hpp"
 
 namespace mlsrk::bind {

@@ -8,10 +8,10 @@
 #include <optional>
 #include <type_traits>
 
-#include "mlsrk/energy.hpp"
-#include "mlsrk/hydrostatic.hpp"
-#include "mlsrk/material_models.hpp"
-#include "mlsrk/solver.hpp"
+#include "mlsrk/materials/energy.hpp"
+#include "mlsrk/materials/hydrostatic.hpp"
+#include "mlsrk/materials/material_models.hpp"
+#include "mlsrk/time_stepping/solver.hpp"
 #include "numpy_util.hpp"
 
 namespace mlsrk::bind {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "mlsrk/types.hpp"
+#include "mlsrk/core/types.hpp"
 
 namespace mlsrk::bind {
 

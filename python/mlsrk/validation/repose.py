@@ -1,6 +1,6 @@
 """Repose angle of 2D sand: a pile built from a column under two lifted gates, its flank
 angle against the Drucker–Prager friction angle φ (issue 4; benchmarks/sand_repose.py
-runs the sweeps, tests/test_plasticity.py the quick case).
+runs the sweeps, tests/materials/test_plasticity.py the quick case).
 
 The column (2 half_width × height) stands on a sticky (rough) floor between two
 frictionless slip walls; the walls rise at lift_speed by `lift`, the sand runs out under
