@@ -56,11 +56,11 @@ Five measurements per φ, all on a sticky (rough) floor:
   (KE 0.25 J at t = 4 s, the gap at 0.08 m); its flanks drop from ~32° while that flow
   stops (t = 4–5.5 s), then stay; and a single run at dx = 0.01 scatters by ±3°: advancing
   in 0.5 s instead of 1 s chunks gives 28.9° instead of 24.7° at φ = 30°, 16.8° vs 17.0° at
-  20°. Found on the way and fixed (cpp/include/mlsrk/boundaries/wall_ghosts.hpp): the
-  sticky floor's images mirrored the shear stress, so the floor gripped only particles within the contact
-  distance (layers on rotated lattices slid with 0.84 / 0.34 tan φ, now 0.98); after it,
-  poured (1 s / 0.5 s chunks) 18.3° / 20.0° at 20°, 24.5° / 29.2° at 30°, slump (dx = 0.01,
-  2 s) 24.0° (23.8° before), poured at dx = 0.005, φ = 20°: 16.8° (15.9° before), the
+  20°. Found on the way and fixed (cpp/include/mlsrk/boundaries/wall_ghosts.hpp): the sticky
+  floor's images mirrored the shear stress, so the floor gripped only particles within the
+  contact distance (layers on rotated lattices slid with 0.84 / 0.34 tan φ, now 0.98); after
+  it, poured (1 s / 0.5 s chunks) 18.3° / 20.0° at 20°, 24.5° / 29.2° at 30°, slump (dx =
+  0.01, 2 s) 24.0° (23.8° before), poured at dx = 0.005, φ = 20°: 16.8° (15.9° before), the
   aligned slide unchanged (0.963 tan φ). The piles stay 5–20 % below φ, by more than the
   scatter at dx = 0.005; what sets that is not found (the collapse's run-out in a
   rate-independent material is the candidate left).

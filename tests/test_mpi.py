@@ -176,8 +176,8 @@ def test_divergence_names_global_ids(mpi, tmp_path):
 def test_one_piece_partition_is_the_plain_solver_bit_for_bit(scene, walls):
     """The core's Partition hook (cpp/include/mlsrk/time_stepping/partition.hpp) on one piece
     that owns every row, with reductions that have nothing to add: the same bits as the plain
-    solver (both without storage reordering, which a piece never does), and the global
-    sums of a step (projections, friction patches) do go through the callbacks."""
+    solver (both without storage reordering, which a piece never does), and the global sums of a
+    step (projections, friction patches) do go through the callbacks."""
     from mlsrk import scenes
 
     def build():

@@ -2,11 +2,11 @@
 
 Each process labels the components of its local neighbor graph (owned rows and halo,
 cpp/include/mlsrk/time_stepping/connected_components.hpp). That graph is a subgraph of the
-global one, and every global edge (i, j) is in the graph of i's owner (j is within one support of i,
-hence in its halo), so the global components are the unions of local components that
-share a particle. The shared particles are the halo rows and the owned rows that were
-sent as halo: their (global id, local label) pairs are gathered on rank 0, which joins
-the labels with one id and sends each process its local → global map.
+global one, and every global edge (i, j) is in the graph of i's owner (j is within one
+support of i, hence in its halo), so the global components are the unions of local
+components that share a particle. The shared particles are the halo rows and the owned rows
+that were sent as halo: their (global id, local label) pairs are gathered on rank 0, which
+joins the labels with one id and sends each process its local → global map.
 
 The gather on rank 0 is fine at a few processes; at 10³ it would be a tree (or a
 distributed union–find over neighbouring processes only)."""

@@ -1,7 +1,7 @@
 """Solver parameters: the core's table (cpp/include/mlsrk/time_stepping/solver_params.hpp,
-name, default, range, unit, doc), read here for mlsrk.Simulation's keyword arguments, the scene files'
-[solver] keys, results-file attributes (Simulation.describe) and the reference in the
-docs (`reference()`). Adding a parameter is one row in C++."""
+name, default, range, unit, doc), read here for mlsrk.Simulation's keyword arguments, the
+scene files' [solver] keys, results-file attributes (Simulation.describe) and the reference
+in the docs (`reference()`). Adding a parameter is one row in C++."""
 
 from __future__ import annotations
 

@@ -1,9 +1,9 @@
 """time_integration="implicit" (cpp/include/mlsrk/time_stepping/implicit_step.hpp,
-docs/design.md §11): the operator is the linearization of the explicit force, the solve converges and reports,
-momentum is kept, a resting column stays at rest at 14 explicit limits per step, an elastic
-plate keeps its period and never gains energy, the step is not bound by the sound speed,
-a solve that cannot converge stops the run naming the step, threads give the same bits,
-and the phase field runs with it."""
+docs/design.md §11): the operator is the linearization of the explicit force, the solve
+converges and reports, momentum is kept, a resting column stays at rest at 14 explicit
+limits per step, an elastic plate keeps its period and never gains energy, the step is not
+bound by the sound speed, a solve that cannot converge stops the run naming the step,
+threads give the same bits, and the phase field runs with it."""
 
 import os
 

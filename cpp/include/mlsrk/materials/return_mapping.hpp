@@ -5,10 +5,10 @@
 // stored (the models need no more of F_p): F_p = F_e^{-1} F is implied.
 //
 // Properties (checked in cpp/tests/materials/test_return_mapping.cpp and
-// tests/materials/test_plasticity.py): the result lies on or inside the yield surface; projecting twice changes nothing; an
-// elastic state is returned unchanged; the elastic energy at fixed hardening does not
-// increase (for Snow this holds for moderate λ/μ, see the test); finite for degenerate
-// and inverted F_e.
+// tests/materials/test_plasticity.py): the result lies on or inside the yield surface;
+// projecting twice changes nothing; an elastic state is returned unchanged; the elastic
+// energy at fixed hardening does not increase (for Snow this holds for moderate λ/μ, see
+// the test); finite for degenerate and inverted F_e.
 #include <algorithm>
 #include <cmath>
 
