@@ -84,8 +84,8 @@ def _profile_run(nx, *, integrator="rkl2", dt=4e-3, until=0.2):
 
 
 def test_interface_relaxes_to_the_tanh_profile_and_converges():
-    # Measured (benchmarks/phase_field_profile.py): max error 0.122 / 0.0141 / 0.0053 at
-    # 32 / 64 / 128 cells (ℓ = 1.6 / 3.2 / 6.4 Δx).
+    # Measured (benchmarks/phase_field.py, out/phase_field_profile.json): max error 0.122 /
+    # 0.0141 / 0.0053 at 32 / 64 / 128 cells (ℓ = 1.6 / 3.2 / 6.4 Δx).
     e32, _ = _profile_run(32)
     e64, sim = _profile_run(64)
     assert e64 < 0.02, e64
