@@ -317,6 +317,10 @@ class Simulation:
             return f"rows {rows.tolist()} (ids {ids[rows].tolist()})"
 
         for view, label in ((s.positions, "positions"), (s.velocities, "velocities")):
+            # The whole-array test first: the per-row one cost 1.4 ms per view at 1e5
+            # particles, every step (4 % of a 2D step; serial, so more of a threaded one).
+            if np.isfinite(view).all():
+                continue
             ok = np.isfinite(view).all(axis=1)
             if not ok.all():
                 bad = np.flatnonzero(~ok)
