@@ -112,16 +112,17 @@ Index conjugate_gradient(Apply apply, const std::vector<double>& inv_diag, const
     const double pq = blocked_sum(n, [&](Index i) { return inv_diag[i] > 0.0 ? p[i].dot(q[i]) : 0.0; }, parallel);
     if (!(pq > 0.0)) break;  // not positive definite along p (or NaN): reported by residual
     const double alpha = rz / pq;
-#pragma omp parallel for schedule(static) if (parallel)
+    row = 0.0;  // row_max(r), taken in the update's own sweep (rows held fixed have r = 0)
+#pragma omp parallel for schedule(static) reduction(max : row) if (parallel)
     for (Index i = 0; i < n; ++i) {
       if (!(inv_diag[i] > 0.0)) continue;
       x[i] += alpha * p[i];
       r[i] -= alpha * q[i];
       z[i] = inv_diag[i] * r[i];
+      row = std::max(row, inv_diag[i] * r[i].norm());
     }
     const double rz_new = blocked_sum(n, [&](Index i) { return r[i].dot(z[i]); }, parallel);
     rr = blocked_sum(n, [&](Index i) { return r[i].squaredNorm(); }, parallel);
-    row = row_max(r);
     const double beta = rz_new / rz;
     rz = rz_new;
 #pragma omp parallel for schedule(static) if (parallel)
