@@ -8,6 +8,7 @@ import pytest
 
 import mlsrk
 from mlsrk.validation import oscillating_plate, taylor_green
+from mlsrk.validation.poiseuille import poiseuille, poiseuille_velocity
 from mlsrk.validation.oscillating_plate import FE_PERIOD, plate_fe_period, thin_plate_period
 
 
@@ -28,6 +29,36 @@ def test_taylor_green_follows_the_analytic_vortex():
     assert r["l1_t1"] < 0.04 and r["linf_t1"] < 0.12
     assert abs(r["kinetic_energy_ratio_t_end"] - 1.0) < 0.10
     assert abs(r["decay_rate"] / r["decay_rate_exact"] - 1.0) < 0.05
+
+
+def test_poiseuille_start_up_follows_the_series_solution_and_converges():
+    """Morris et al. (1997)'s start-up of plane Poiseuille flow (Re = 1.25, sticky walls,
+    defaults) to t = 5 s at 10, 20 and 40 rows across the gap (~6 s). Measured, in units of
+    u_max: L2 0.0456 / 0.0162 / 0.0068, L∞ 0.089 / 0.034 / 0.013, centre speed 0.994 /
+    0.988 / 0.993 of the exact one, odd–even zigzag 0.018 / 0.008 / 0.003. Tolerances
+    about 1.25× those. With the earlier blending share (fixed per step, a numerical
+    viscosity under the viscous Δt) 40 rows gave L2 0.0158 (rows unpinned by a contact
+    distance of 0.3 Δx), and with the fluid's first rows pinned to the walls 0.0178 (20
+    rows: 0.042)."""
+    got = {rows: poiseuille(rows, threads=1) for rows in (10, 20, 40)}
+    for rows, r in got.items():
+        print(f"{rows} rows: L2 {r['l2']:.4f} Linf {r['linf']:.4f} centre {r['centre']:.4f} "
+              f"zigzag {r['zigzag']:.4f} first row {r['first_row']:.3f} steps {r['steps']}")
+    assert got[10]["l2"] < 0.057 and got[20]["l2"] < 0.020 and got[40]["l2"] < 0.0085
+    assert got[20]["linf"] < 0.042 and got[40]["linf"] < 0.016
+    assert all(abs(r["centre"] - 1.0) < 0.015 for r in got.values())
+    assert got[20]["zigzag"] < 0.010 and got[40]["zigzag"] < 0.004
+    assert got[40]["l2"] < 0.5 * got[20]["l2"] < 0.25 * got[10]["l2"]
+
+
+def test_poiseuille_series_solution():
+    """The reference itself: zero at the walls at every t, zero everywhere at t = 0, the
+    steady parabola FL²/(8ν) at the centre once the transient has decayed."""
+    y = np.linspace(0.0, 0.1, 11)
+    assert np.abs(poiseuille_velocity(y[[0, -1]], 1.0, 0.1, 1e-3, 0.01)).max() < 1e-15
+    assert np.abs(poiseuille_velocity(y, 0.0, 0.1, 1e-3, 0.01)).max() < 1e-6 * 0.0125
+    steady = poiseuille_velocity(np.array([0.05]), 100.0, 0.1, 1e-3, 0.01)[0]
+    assert abs(steady - 0.01 * 0.1 ** 2 / (8e-3)) < 1e-12
 
 
 def test_oscillating_plate_period_converges_toward_the_plane_strain_value():

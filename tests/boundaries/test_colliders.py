@@ -3,6 +3,8 @@ floor and on a (moving) plane collider, a disc rolls down a slope without slippi
 slides when μ < tanθ/3, obstacles are not penetrated, moving colliders carry their
 prescribed velocity."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -105,20 +107,33 @@ def test_flow_does_not_penetrate_a_sphere(dim):
     assert worst > -0.1 * dx
 
 
-def test_moving_collider_moves_and_drags_sticky_particles():
-    """A sticky plate moving at 0.5 m/s: its position advances by v t and the fluid in
-    contact moves with it."""
-    sim = mlsrk.Simulation(dim=2, spacing=0.01, domain=((0, 0), (1.0, 0.5)), gravity=(0, 0))
-    water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * 10.0 ** 2, viscosity=1.0)
-    sim.add(mlsrk.Box((0.2, 0.0), (0.8, 0.1)), water)
-    k = sim.add_collider(mlsrk.Box((0.0, 0.1), (1.0, 0.15)), contact="sticky", velocity=(0.5, 0.0))
+def test_sticky_moving_plate_drives_stokes_first_problem():
+    """A sticky plate starting at U = 0.5 m/s over fluid at rest (periodic along x, ν =
+    10⁻³ m²/s, 40 rows at Δx = 2.5 mm): its position advances by U t, and at t = 0.5 s the
+    fluid follows Stokes' first problem u = U erfc(d / 2√(νt)) (d: distance to the plate).
+    A fluid is not pinned to a sticky obstacle, its no-slip is the images' reversed
+    velocity (docs/design.md §6). Measured: RMS error 2.8 % of U, the first row 9.9 % slow
+    (the images' stress is even across the wall, so the first row feels about half the
+    wall's shear traction); pinned, as before, RMS 3.6 % with the whole profile 0.5 Δx too
+    close to the plate."""
+    dx, U, nu, t_end = 0.0025, 0.5, 1e-3, 0.5
+    sim = mlsrk.Simulation(dim=2, spacing=dx, domain=((0, 0), (0.02, 0.1)), periodic=(True, False),
+                           gravity=(0, 0), threads=1)
+    water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * 10.0 ** 2, viscosity=1000.0 * nu)
+    sim.add(mlsrk.Box((0.0, 0.0), (0.02, 0.1)), water)
+    k = sim.add_collider(mlsrk.Box((-1.0, 0.1), (1.0, 0.15)), contact="sticky", velocity=(U, 0.0))
     x0 = sim.collider_position(k).copy()
-    sim.advance(0.05)
-    assert np.allclose(sim.collider_position(k) - x0, [0.025, 0.0], atol=1e-12)
-    top = sim.positions[:, 1] > 0.1 - 0.6 * sim.spacing
-    u_top = sim.velocities[top, 0].mean()
-    print(f"mean x-velocity of the fluid touching the plate: {u_top:.3f} m/s")
-    assert abs(u_top - 0.5) < 0.05
+    sim.advance(t_end)
+    assert np.allclose(sim.collider_position(k) - x0, [U * t_end, 0.0], atol=1e-12)
+    d = 0.1 - sim.positions[:, 1]
+    exact = U * np.array([math.erfc(v / (2.0 * math.sqrt(nu * t_end))) for v in d])
+    err = (sim.velocities[:, 0] - exact) / U
+    first = d < dx
+    rms, row1 = float(np.sqrt(np.mean(err ** 2))), float(err[first].mean())
+    print(f"RMS error {rms:.4f} U, first row {row1:+.4f} U, {sim.steps} steps")
+    assert rms < 0.035
+    assert -0.12 < row1 < 0.0
+    assert np.abs(sim.velocities[:, 1]).max() < 0.01 * U
 
 
 def test_collider_dimension_and_contact_errors():

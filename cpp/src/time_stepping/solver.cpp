@@ -225,8 +225,25 @@ double Solver<Dim>::step(double dt) {
 }
 
 template <int Dim>
+double Solver<Dim>::wave_step() const {
+  double c_max = 0.0;
+  for (const auto& m : materials_) c_max = std::max(c_max, m.sound_speed());
+  const Index n = p_.size(), own = partition_.rows(n);
+  double u_max = 0.0;
+#pragma omp parallel for reduction(max : u_max) schedule(static) if (parallel_items(own))
+  for (Index i = 0; i < own; ++i) u_max = std::max(u_max, p_.u[i].norm());
+  if (partition_.active()) {
+    std::vector<double> v{u_max};
+    partition_.global_max(v);
+    u_max = v[0];
+  }
+  return c_max + u_max > 0.0 ? params_.cfl * params_.spacing / (c_max + u_max) : 0.0;
+}
+
+template <int Dim>
 double Solver<Dim>::take_step(double dt, double bound) {
   step_bound_ = bound;
+  if (params_.blending < 1.0) wave_dt_ = wave_step();
   neighbor_pass();
   volume_pass();
   correction_pass();
@@ -681,19 +698,26 @@ void Solver<Dim>::momentum_pass(double dt) {
 }
 
 template <int Dim>
-Vec<Dim> Solver<Dim>::constrain(const Vec<Dim>& x, Vec<Dim> v) const {
+Vec<Dim> Solver<Dim>::constrain(Index i, Vec<Dim> v) const {
   // The normal conditions only: Coulomb friction acts per contact patch (coulomb_friction).
+  // A fluid particle is not pinned: its centre lies half a spacing off the wall, where
+  // the flow is not at rest (Poiseuille flow, 20 rows: pinning the first rows gave 4.2 %
+  // error against 1.6 %; benchmarks/poiseuille.py).
   const double contact = params_.contact_distance * params_.spacing;
+  const Vec<Dim>& x = p_.x[i];
+  const bool pin = materials_[p_.material[i]].kind != MaterialKind::Fluid;
   Vec<Dim> n;
   for (const auto& c : colliders_)
-    if (c.distance(x, n) < contact) v = c.apply(v, n);
-  if (walls_.enabled && walls_.distance(x, n) < contact) v = walls_.as_collider().apply(v, n);
+    if (c.distance(x, n) < contact) v = c.apply(v, n, pin);
+  if (walls_.enabled && walls_.distance(x, n) < contact) v = walls_.as_collider().apply(v, n, pin);
   return v;
 }
 
 template <int Dim>
-bool Solver<Dim>::sticks(const Vec<Dim>& x) const {
+bool Solver<Dim>::sticks(Index i) const {
+  if (materials_[p_.material[i]].kind == MaterialKind::Fluid) return false;  // see constrain
   const double contact = params_.contact_distance * params_.spacing;
+  const Vec<Dim>& x = p_.x[i];
   Vec<Dim> n;
   for (const auto& c : colliders_)
     if (c.contact == Contact::Sticky && c.distance(x, n) < contact) return true;
@@ -740,7 +764,7 @@ void Solver<Dim>::boundary_pass(double dt) {
       if (p_.kinematic[i]) continue;
       contact_id_[i] = nearest_obstacle(p_.x[i], range, contact_normal_[i], contact_gap_[i]);
       const Vec<Dim> before = p_.u[i];
-      p_.u[i] = constrain(p_.x[i], p_.u[i]);
+      p_.u[i] = constrain(i, p_.u[i]);
       contact_impulse_[i] = p_.m[i] * (p_.u[i] - before);
     }
     coulomb_friction(dt);
@@ -1027,7 +1051,14 @@ template <int Dim>
 void Solver<Dim>::advection_pass(double dt) {
   PassTimer timer(timings_[kAdvection]);
   const Index n = p_.size();
-  const double alpha = params_.blending;
+  // The blending's share per step, (1 − α_b) at the wave bound and in proportion to Δt
+  // below it, so that its damping per unit time does not grow as the step shrinks: under
+  // the viscous bound (Δt ∝ Δx²) a fixed share per step is a numerical viscosity that does
+  // not converge (Poiseuille flow, 40 rows: centre speed 2.2 % low, the same at 20 rows;
+  // scaled: 0.7 %, halving with Δx; benchmarks/poiseuille.py, docs/design.md §3). Steps
+  // past the wave bound (implicit) keep (1 − α_b).
+  const double share = wave_dt_ > 0.0 ? std::min(1.0, dt / wave_dt_) : 1.0;
+  const double alpha = 1.0 - (1.0 - params_.blending) * share;
   const bool constrained = !colliders_.empty() || walls_.enabled;
   shifting_velocities(dt);
   blend_.assign(static_cast<size_t>(n), Vec<Dim>::Zero());
@@ -1050,7 +1081,7 @@ void Solver<Dim>::advection_pass(double dt) {
     // fluid it touched at 0.42 instead of 0.5 m/s).
 #pragma omp parallel for schedule(static) if (parallel_items(n))
     for (Index i = 0; i < n; ++i)
-      if (sticks(p_.x[i])) component_[i] = -1;
+      if (sticks(i)) component_[i] = -1;
   }
   if (own) {
     drift_.resize(static_cast<size_t>(n));
@@ -1085,8 +1116,8 @@ void Solver<Dim>::advection_pass(double dt) {
     }
     const Vec<Dim> uh_free = uh;  // before the contact conditions
     if (constrained) {
-      uh = constrain(p_.x[i], uh);
-      move = constrain(p_.x[i], move);
+      uh = constrain(i, uh);
+      move = constrain(i, move);
     }
     Vec<Dim> x = domain_.wrap(p_.x[i] + move * dt);
     if (constrained) {

@@ -84,11 +84,13 @@ struct Collider {
   // Imposes the normal contact condition on velocity u of a particle at contact normal n
   // (frictionless: per particle, a friction from the particle's own normal velocity
   // ignores the body's weight, which the obstacle carries through the mirror ghosts).
-  Vec<Dim> apply(const Vec<Dim>& u, const Vec<Dim>& n) const {
-    if (contact == Contact::Sticky) return velocity;
+  // pin = false turns a sticky obstacle's condition into the separating one (fluids, whose
+  // no-slip is carried by the sticky image's reversed velocity, wall_ghosts.hpp).
+  Vec<Dim> apply(const Vec<Dim>& u, const Vec<Dim>& n, bool pin = true) const {
+    if (contact == Contact::Sticky && pin) return velocity;
     const Vec<Dim> rel = u - velocity;
     const double vn = rel.dot(n);
-    if (contact == Contact::Separate && vn >= 0.0) return u;  // moving away: free
+    if (contact != Contact::Slip && vn >= 0.0) return u;  // separating, moving away: free
     return velocity + (rel - vn * n);
   }
 

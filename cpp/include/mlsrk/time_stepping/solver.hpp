@@ -179,14 +179,20 @@ class Solver {
   void check_pass();
   void check_dt(double dt) const;  // throws DivergenceError when Δt collapses
   double take_step(double dt, double bound);  // step(dt), recording the bound it was under
+  // The wave bound cfl Δx / (c_max + |u|_max) of the current state (stable_dt's explicit
+  // acoustic/elastic bound, |u|_max over every piece): the blending's share per step is
+  // scaled by Δt over it (advection_pass).
+  double wave_step() const;
   // Throws DivergenceError naming the step and up to 10 particles for which bad(i) holds
   // ("<what> diverged at step …: k particle(s) with <state>, ids … . <advice>").
   template <class Bad>
   void stop_if_any(Bad bad, const char* what, const char* state, double dt, const char* advice) const;
 
-  // Applies every contact condition (normal part) to velocity v of a particle at x.
-  Vec<Dim> constrain(const Vec<Dim>& x, Vec<Dim> v) const;
-  bool sticks(const Vec<Dim>& x) const;  // within contact distance of a sticky obstacle
+  // Applies every contact condition (normal part) to velocity v of particle i (at x_i).
+  // Sticky obstacles pin solids and granular particles to their velocity; a fluid's no-slip
+  // is the sticky image's (wall_ghosts.hpp), so for fluids they only separate (docs/design.md §6).
+  Vec<Dim> constrain(Index i, Vec<Dim> v) const;
+  bool sticks(Index i) const;  // particle i is pinned by a sticky obstacle (constrain)
   // Index of the nearest obstacle within `range` of x (colliders, then the domain's wall
   // faces, 2 per axis) and its normal; −1 if none.
   int nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal, double& distance) const;
@@ -256,7 +262,7 @@ class Solver {
   PhaseField<Dim> phase_;
   Partition partition_;
 
-  double time_ = 0.0, last_dt_ = 0.0, step_bound_ = 0.0;
+  double time_ = 0.0, last_dt_ = 0.0, step_bound_ = 0.0, wave_dt_ = 0.0;
   Index steps_ = 0;
   std::array<double, kPassCount> timings_{};
 };

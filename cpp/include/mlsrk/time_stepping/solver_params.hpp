@@ -96,7 +96,8 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
        "against 3e-5 and 3e-2 with false); false: the talk's scheme (lumped mass, positions "
        "moved with u^h)"},
       {"blending", &SolverParams::blending, 0.0, 1.0, false, false, "1",
-       "α_b: u ← α_b u + (1 − α_b) u^h each step (1: no blending; lower damps noise). With the "
+       "α_b: u ← α_b u + (1 − α_b) u^h each step at the explicit wave bound, a share in proportion "
+       "to Δt in shorter steps (1: no blending; lower damps noise). With the "
        "conservative scheme a μ(I) sand layer runs within 3.2 % of Bagnold's mean speed at 0.98 "
        "(benchmarks/sand_mu_i.py; docs/design.md §3)"},
       {"filter", &SolverParams::filter, 0.0, 10.0, false, false, "1",
