@@ -31,7 +31,10 @@ def main(argv):
             key = key[len("domain."):]
             scene.domain[key] = value if key == "walls" else float(value)
         else:
-            scene.solver[key] = float(value)
+            try:
+                scene.solver[key] = float(value)
+            except ValueError:  # time_integration=implicit
+                scene.solver[key] = value
     sim = scene.build(resolution=resolution, threads=threads, comm=comm)
     if threads > 1:
         mlsrk._core.set_parallel_thresholds(1, 1)  # thread every loop, even at this size

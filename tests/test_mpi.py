@@ -115,6 +115,38 @@ def test_processes_give_the_single_process_answer(mpi, tmp_path_factory, scene, 
                        atol=1e-9 * np.abs(ref["pressure"]).max())
 
 
+# Implicit steps (time_integration="implicit"): the CG / BiCGSTAB sums and row maxima are
+# global, and the operator's halo rows are refreshed from their owners every iteration.
+# The elastic block matches to round-off. The dam break's implicit fluid amplifies
+# round-off itself: on one process, positions scaled by 1 + 1e-15 end 9.6e-10 of the
+# extent (velocities 1.7e-8 of max |u|) away after the same 147 steps; over 2 / 3
+# processes: 1.5e-9 / 7.4e-10 and 2.6e-8 / 1.3e-8. Tolerances about 3× those.
+IMPLICIT_CASES = [
+    ("dam_break_2d", 1.0, 0.25, 5e-9, 1e-7),
+    ("elastic_block_drop", 1.0, 0.35, 1e-13, 1e-12),
+]
+
+
+@pytest.mark.parametrize("procs", [2, 3])
+@pytest.mark.parametrize("scene,resolution,until,tol_x,tol_u", IMPLICIT_CASES)
+def test_implicit_steps_over_processes_give_the_single_process_answer(mpi, tmp_path_factory, scene,
+                                                                        resolution, until, tol_x, tol_u,
+                                                                        procs):
+    tmp = str(tmp_path_factory.getbasetemp())
+    overrides = ("time_integration=implicit",)
+    ref = _reference(tmp, scene, resolution, until, overrides)
+    out = os.path.join(tmp, f"{scene}_implicit_{procs}.npz")
+    _run([CASE, scene, str(resolution), str(until), out, "mpi", *overrides], procs, mpi)
+    got = dict(np.load(out))
+    dx = np.abs(got["positions"] - ref["positions"]).max() / np.ptp(ref["positions"], axis=0).max()
+    du = np.abs(got["velocities"] - ref["velocities"]).max() / np.abs(ref["velocities"]).max()
+    print(f"{scene} implicit on {procs} processes: {int(ref['steps'])} steps, max |dx| / extent = {dx:.2e}, "
+          f"max |du| / max |u| = {du:.2e}; {got['stats']}")
+    assert int(got["steps"]) == int(ref["steps"]) >= 140
+    assert np.array_equal(got["ids"], ref["ids"])
+    assert dx <= tol_x and du <= tol_u
+
+
 def test_threads_inside_each_process(mpi, tmp_path_factory):
     """2 processes of 2 OpenMP threads each (every loop threaded) give the one-process,
     one-thread answer to round-off: the global sums run outside the parallel loops."""

@@ -97,7 +97,7 @@ class DistributedSolver:
         self._halo_rows = 0
         self._stepped = False
         self._fingerprint = None
-        self.stats = {"steps": 0, "halo_rows": 0, "owned_rows": 0, "halo_bytes": 0,
+        self.stats = {"steps": 0, "halo_rows": 0, "owned_rows": 0, "halo_bytes": 0, "refresh_bytes": 0,
                       "migrated_rows": 0, "exchange_seconds": 0.0, "step_seconds": 0.0,
                       "cpu_seconds": 0.0, "mpi_cpu_seconds": 0.0}
 
@@ -157,6 +157,22 @@ class DistributedSolver:
         return self._last_dt
 
     @property
+    def step_bound(self):
+        return self._global.step_bound
+
+    @step_bound.setter
+    def step_bound(self, b):  # a checkpoint's (Simulation.restore_state)
+        self._global.step_bound = b
+        if self._local is not None:
+            self._local.step_bound = b
+
+    @property
+    def implicit_stats(self):
+        """The implicit solves of the distributed steps (every piece takes the same
+        iterations: the solvers' sums are global)."""
+        return (self._local if self._local is not None else self._global).implicit_stats
+
+    @property
     def timings(self):
         t = dict(self._global.timings)
         for k, v in self._timings.items():
@@ -194,10 +210,6 @@ class DistributedSolver:
             raise NotImplementedError("the phase field does not run over MPI processes (its "
                                       "spectrum estimate and sub-steps are global); run it on "
                                       "one process")
-        if self._params.time_integration == "implicit":
-            raise NotImplementedError("time_integration='implicit' does not run over MPI "
-                                      "processes (its linear solve is global, the thick halo "
-                                      "covers local passes only); run it on one process")
         if self._local is None:
             self._local = self._make_local()
             self._layout = RowLayout(self._global)
@@ -217,6 +229,7 @@ class DistributedSolver:
         loc = self._local
         loc.set_time(g.time)
         loc.set_steps(g.steps)
+        loc.step_bound = g.step_bound  # implicit steps grow from it (Solver::stable_dt)
         for k in range(self._colliders):
             loc.set_collider(k, g.collider(k))
 
@@ -285,7 +298,17 @@ class DistributedSolver:
             with self._in_mpi():
                 return global_components(comm, labels, count, ids, shared)
 
-        self._local.set_partition(n_own, reduce_sum, reduce_max, components)
+        sent = [np.asarray(r, dtype=np.int64) for r in rows]
+
+        def refresh(a):
+            # The implicit solve's iterates (implicit_step.hpp): the halo rows take their
+            # owners' current values, sent in the order the halo was built.
+            with self._in_mpi():
+                got = exchange_rows(comm, [a[r] for r in sent])
+            a[n_own:n_own + n_halo] = got
+            self.stats["refresh_bytes"] += got.nbytes
+
+        self._local.set_partition(n_own, reduce_sum, reduce_max, components, refresh)
         self._halo_rows = n_halo
         self.stats["halo_rows"] += n_halo
         self.stats["owned_rows"] += n_own
@@ -346,13 +369,18 @@ class DistributedSolver:
         self._migrate()
         self._build_halo()
         t1 = _t.perf_counter()
+        bound = None
         if dt is None:
-            dt = self._stable_dt()
+            dt = bound = self._stable_dt()
             self._check_dt(dt)
             now = float(self._local.time)
             if until is not None and now + dt * (1.0 + 1e-9) >= until:
                 dt = until - now
         taken = self._collective(lambda: self._local.step(dt))
+        if bound is not None:
+            # As Solver::advance: the bound the step was under, not the landed Δt (the
+            # implicit step's growth starts from it).
+            self._local.step_bound = bound
         t2 = _t.perf_counter()
         self.stats["exchange_seconds"] += t1 - t0
         self.stats["step_seconds"] += t2 - t1
@@ -385,6 +413,7 @@ class DistributedSolver:
         lay.write_packed(g, out[:, :-1])
         g.set_time(loc.time)
         g.set_steps(loc.steps)
+        g.step_bound = loc.step_bound
         for k in range(self._colliders):
             g.set_collider(k, loc.collider(k))
         if self._stepped:

@@ -177,7 +177,8 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def_property_readonly("phase_field_clipped", [](S& s) { return s.phase_field().clipped_amount(); })
       .def_property_readonly("phase_field_clipped_count", [](S& s) { return s.phase_field().clipped_count(); })
       .def("set_walls", &S::set_walls, py::arg("enabled"), py::arg("contact"), py::arg("friction"))
-      .def("set_partition", [](S& s, Index owned, py::object sum, py::object max, py::object components) {
+      .def("set_partition", [](S& s, Index owned, py::object sum, py::object max, py::object components,
+                               py::object refresh) {
              // Python callables behind the core's Partition (partition.hpp): they get NumPy
              // views of the core's buffers and change them in place, under the GIL (the
              // step runs without it).
@@ -199,13 +200,23 @@ void bind_solver_dim(py::module_& m, const char* name) {
                      count);
                  return r.cast<Index>();
                };
+               if (!refresh.is_none())
+                 p.refresh = [refresh](double* v, Index rows, int width) {
+                   py::gil_scoped_acquire gil;
+                   const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(rows), width},
+                       strides{static_cast<py::ssize_t>(width * sizeof(double)), sizeof(double)};
+                   refresh(py::array_t<double>(shape, strides, v, py::none()));
+                 };
              }
              s.set_partition(std::move(p));
            }, py::arg("owned"), py::arg("sum"), py::arg("max"), py::arg("components"),
+           py::arg("refresh") = py::none(),
            "Makes this solver one piece of a distributed run (partition.hpp): rows [0, owned) "
            "are its own; sum(a) / max(a) reduce a float64 array in place over the pieces, "
            "components(labels, count) makes the component labels global in place and returns "
-           "their count. owned < 0: the single-process solver again.")
+           "their count, refresh(a) overwrites the halo rows of a (rows, width) float64 array "
+           "in place with their owners' values (the implicit solve's iterates; None: no "
+           "implicit steps in this piece). owned < 0: the single-process solver again.")
       .def_property_readonly("partition_owned", [](const S& s) { return s.partition().owned; })
       .def("resize_particles", &S::resize_particles, py::arg("n"),
            "Sets the particle count (new rows zeroed); the views must be fetched again.")

@@ -1,6 +1,8 @@
 // The implicit step of implicit_step.hpp: tangents, the stiff force F(u), and the solve.
+#include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "mlsrk/core/parallel.hpp"
 #include "mlsrk/materials/mixture.hpp"
@@ -154,24 +156,30 @@ void Solver<Dim>::conserve_implicit_momentum() {
   // δ ← δ − R with R the rigid part of δ − b/m (momentum_projection.hpp). Components
   // touching a wall image or a kinematic particle exchange momentum with them and are
   // left alone.
-  const Index n = p_.size();
+  //
+  // In a piece of a distributed run the labels are made global (a body split over pieces
+  // is one component, partition.hpp), a component is external when any piece's owned rows
+  // find it so (their neighbour lists are complete), and the projection's sums are global.
+  const Index n = p_.size(), own = partition_.rows(n);
   std::vector<Index> label;
-  const Index components = label_components(n, p_.kinematic, neighbors_, label);
-  std::vector<std::uint8_t> external(static_cast<size_t>(components), 0);
-  for (Index i = 0; i < n; ++i) {
+  Index components = label_components(n, p_.kinematic, neighbors_, label);
+  if (partition_.active() && partition_.components) components = partition_.components(label, components);
+  std::vector<double> external(static_cast<size_t>(components), 0.0);
+  for (Index i = 0; i < own; ++i) {
     if (label[i] < 0) continue;
     for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
       const Index j = neighbors_.indices[s];
-      if (j >= n || p_.kinematic[j]) external[label[i]] = 1;
+      if (j >= n || p_.kinematic[j]) external[label[i]] = 1.0;
     }
   }
+  partition_.global_max(external);
   std::vector<Vec<Dim>> w(static_cast<size_t>(n)), rigid(static_cast<size_t>(n));
   for (Index i = 0; i < n; ++i) {
-    if (label[i] >= 0 && external[label[i]]) label[i] = -1;
+    if (label[i] >= 0 && external[label[i]] > 0.0) label[i] = -1;
     w[i] = label[i] < 0 ? Vec<Dim>::Zero() : Vec<Dim>(implicit_delta_[i] - implicit_rhs_[i] / p_.m[i]);
     rigid[i] = w[i];
   }
-  remove_net_momentum<Dim>(p_.x, p_.m, label, components, !domain_.any_periodic(), w);
+  remove_net_momentum<Dim>(p_.x, p_.m, label, components, !domain_.any_periodic(), w, partition_);
   for (Index i = 0; i < n; ++i) implicit_delta_[i] -= rigid[i] - w[i];
 }
 
@@ -180,6 +188,12 @@ void Solver<Dim>::implicit_pass(double dt) {
   PassTimer timer(timings_[kImplicit]);
   const Index n = p_.size(), total = n + ghosts_.size();
   const bool parallel = parallel_items(n);
+  // A piece of a distributed run: u* of the halo rows from their owners, so that the
+  // tangents (the fluids' active set reads tr L(u*)) and b are the single-process ones on
+  // every row an owned row reads (the momentum pass leaves the halo's outer rows stale).
+  if (partition_.active() && !partition_.refresh)
+    throw std::invalid_argument("implicit steps in a piece of a distributed run need the partition's refresh");
+  partition_.refresh_halo(p_.u);
   stiff_coefficients(dt, kImplicitTheta);
   // Jacobi preconditioner: the diagonal of M − Δt ∂F/∂u, averaged over the d components.
   implicit_inv_diag_.resize(static_cast<size_t>(n));
@@ -209,8 +223,11 @@ void Solver<Dim>::implicit_pass(double dt) {
 #pragma omp parallel for schedule(static) if (parallel)
   for (Index i = 0; i < n; ++i) implicit_rhs_[i] = p_.kinematic[i] ? Vec<Dim>::Zero() : Vec<Dim>(dt * implicit_rhs_[i]);
   auto apply = [&](const std::vector<Vec<Dim>>& x, std::vector<Vec<Dim>>& y) {
-    for (Index k = 0; k < total; ++k)
-      wvel_[k] = k < n ? x[k] : ghosts_.velocity_change(k - n, x[ghosts_.source[k - n]]);
+    // In a piece of a distributed run the halo rows of x are refreshed from their owners
+    // (the neighbours' entries change every iteration), before the walls' images of them.
+    std::copy(x.begin(), x.end(), wvel_.begin());
+    partition_.refresh_halo(wvel_);  // rows [n, total) are set below
+    for (Index k = n; k < total; ++k) wvel_[k] = ghosts_.velocity_change(k - n, wvel_[ghosts_.source[k - n]]);
     stiff_force(wvel_, dt, stiff_out_);
     y.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static) if (parallel)
@@ -220,12 +237,13 @@ void Solver<Dim>::implicit_pass(double dt) {
   double residual = 0.0;
   const Index its = conjugate_gradient<Dim>(apply, implicit_inv_diag_, implicit_rhs_, implicit_delta_,
                                             params_.implicit_tolerance, params_.implicit_max_iterations,
-                                            parallel, residual);
+                                            parallel, residual, partition_);
   Index total_its = its;
   if (!(residual <= params_.implicit_tolerance)) {
     // CG stalled: BiCGSTAB from where it stopped (implicit_step.hpp).
     total_its += bicgstab<Dim>(apply, implicit_inv_diag_, implicit_rhs_, implicit_delta_,
-                               params_.implicit_tolerance, params_.implicit_max_iterations, parallel, residual);
+                               params_.implicit_tolerance, params_.implicit_max_iterations, parallel, residual,
+                               partition_);
   }
   implicit_stats_.iterations = total_its;
   implicit_stats_.residual = residual;
@@ -240,6 +258,9 @@ void Solver<Dim>::implicit_pass(double dt) {
   }
   implicit_stats_.max_residual = std::max(implicit_stats_.max_residual, residual);
   if (params_.conservative) conserve_implicit_momentum();
+  // The solvers leave the halo rows of δ unmeaningful: the owners' δ, so that u^{n+1} is
+  // exact on the halo as after an explicit momentum update (the deformation pass reads it).
+  partition_.refresh_halo(implicit_delta_);
 #pragma omp parallel for schedule(static) if (parallel)
   for (Index i = 0; i < n; ++i) {
     if (p_.kinematic[i]) continue;

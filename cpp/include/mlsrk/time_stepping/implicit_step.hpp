@@ -24,11 +24,18 @@
 // Σ m u changes only by the residual (internal forces sum to zero), so momentum is kept
 // to the solver tolerance. Dot products are summed in fixed blocks, so results are
 // bit-identical for any thread count.
+//
+// In a piece of a distributed run (partition.hpp) the solvers' dot products and row
+// maxima run over the owned rows and are reduced over the pieces, so every piece takes
+// the same iterations; the operator (Solver::implicit_pass) refreshes the halo rows of the
+// vector it is applied to from their owners. The halo rows of the iterates are then not
+// meaningful: the caller refreshes the solution.
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "mlsrk/core/types.hpp"
+#include "mlsrk/time_stepping/partition.hpp"
 
 namespace mlsrk {
 
@@ -72,6 +79,17 @@ double blocked_sum(Index n, F f, bool parallel) {
   return total;
 }
 
+// Sums (or maxima) over the pieces of a distributed run of the given partial values, in
+// one reduction; unchanged in one process.
+template <class... Ds>
+void reduce_over_pieces(const Partition& part, bool maximum, Ds&... values) {
+  if (!part.active()) return;
+  std::vector<double> buf{values...};
+  maximum ? part.global_max(buf) : part.global_sum(buf);
+  size_t at = 0;
+  ((values = buf[at++]), ...);
+}
+
 // Preconditioned conjugate gradients for A x = b (A symmetric positive definite), x the
 // initial guess on entry. apply(x, y) sets y = A x; inv_diag is the Jacobi preconditioner.
 // Rows with inv_diag = 0 are held fixed. Stops at ‖r‖ ≤ tol ‖b‖ once every row also has
@@ -82,10 +100,11 @@ double blocked_sum(Index n, F f, bool parallel) {
 template <int Dim, class Apply>
 Index conjugate_gradient(Apply apply, const std::vector<double>& inv_diag, const std::vector<Vec<Dim>>& b,
                          std::vector<Vec<Dim>>& x, double tol, Index max_iterations, bool parallel,
-                         double& residual) {
-  const Index n = static_cast<Index>(b.size());
+                         double& residual, const Partition& part = Partition{}) {
+  const Index n = static_cast<Index>(b.size()), own = part.rows(n);
   std::vector<Vec<Dim>> r(b.size()), z(b.size()), p(b.size()), q(b.size());
-  const double bb = blocked_sum(n, [&](Index i) { return inv_diag[i] > 0.0 ? b[i].squaredNorm() : 0.0; }, parallel);
+  double bb = blocked_sum(own, [&](Index i) { return inv_diag[i] > 0.0 ? b[i].squaredNorm() : 0.0; }, parallel);
+  reduce_over_pieces(part, false, bb);
   residual = 0.0;
   if (!(bb > 0.0)) return 0;
   apply(x, q);
@@ -95,21 +114,24 @@ Index conjugate_gradient(Apply apply, const std::vector<double>& inv_diag, const
     z[i] = inv_diag[i] * r[i];
     p[i] = z[i];
   }
-  double rz = blocked_sum(n, [&](Index i) { return r[i].dot(z[i]); }, parallel);
-  double rr = blocked_sum(n, [&](Index i) { return r[i].squaredNorm(); }, parallel);
+  double rz = blocked_sum(own, [&](Index i) { return r[i].dot(z[i]); }, parallel);
+  double rr = blocked_sum(own, [&](Index i) { return r[i].squaredNorm(); }, parallel);
+  reduce_over_pieces(part, false, rz, rr);
   const double goal = tol * tol * bb;
   auto row_max = [&](const std::vector<Vec<Dim>>& v) {
     double m = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : m) if (parallel)
-    for (Index i = 0; i < n; ++i) m = std::max(m, inv_diag[i] * v[i].norm());
+    for (Index i = 0; i < own; ++i) m = std::max(m, inv_diag[i] * v[i].norm());
     return m;
   };
-  const double row_goal = tol * row_max(b);
-  double row = row_max(r);
+  double row_goal = row_max(b), row = row_max(r);
+  reduce_over_pieces(part, true, row_goal, row);
+  row_goal *= tol;
   Index k = 0;
   while ((rr > goal || row > row_goal) && k < max_iterations) {
     apply(p, q);
-    const double pq = blocked_sum(n, [&](Index i) { return inv_diag[i] > 0.0 ? p[i].dot(q[i]) : 0.0; }, parallel);
+    double pq = blocked_sum(own, [&](Index i) { return inv_diag[i] > 0.0 ? p[i].dot(q[i]) : 0.0; }, parallel);
+    reduce_over_pieces(part, false, pq);
     if (!(pq > 0.0)) break;  // not positive definite along p (or NaN): reported by residual
     const double alpha = rz / pq;
     row = 0.0;  // row_max(r), taken in the update's own sweep (rows held fixed have r = 0)
@@ -119,10 +141,12 @@ Index conjugate_gradient(Apply apply, const std::vector<double>& inv_diag, const
       x[i] += alpha * p[i];
       r[i] -= alpha * q[i];
       z[i] = inv_diag[i] * r[i];
-      row = std::max(row, inv_diag[i] * r[i].norm());
+      if (i < own) row = std::max(row, inv_diag[i] * r[i].norm());
     }
-    const double rz_new = blocked_sum(n, [&](Index i) { return r[i].dot(z[i]); }, parallel);
-    rr = blocked_sum(n, [&](Index i) { return r[i].squaredNorm(); }, parallel);
+    double rz_new = blocked_sum(own, [&](Index i) { return r[i].dot(z[i]); }, parallel);
+    rr = blocked_sum(own, [&](Index i) { return r[i].squaredNorm(); }, parallel);
+    reduce_over_pieces(part, false, rz_new, rr);
+    reduce_over_pieces(part, true, row);
     const double beta = rz_new / rz;
     rz = rz_new;
 #pragma omp parallel for schedule(static) if (parallel)
@@ -139,13 +163,20 @@ Index conjugate_gradient(Apply apply, const std::vector<double>& inv_diag, const
 // residual of 1e-3. Same conventions as conjugate_gradient; x holds the initial guess.
 template <int Dim, class Apply>
 Index bicgstab(Apply apply, const std::vector<double>& inv_diag, const std::vector<Vec<Dim>>& b,
-               std::vector<Vec<Dim>>& x, double tol, Index max_iterations, bool parallel, double& residual) {
-  const Index n = static_cast<Index>(b.size());
+               std::vector<Vec<Dim>>& x, double tol, Index max_iterations, bool parallel, double& residual,
+               const Partition& part = Partition{}) {
+  const Index n = static_cast<Index>(b.size()), own = part.rows(n);
   using V = std::vector<Vec<Dim>>;
   V r(b.size()), r0(b.size()), p(b.size(), Vec<Dim>::Zero()), v(b.size(), Vec<Dim>::Zero()),
       y(b.size()), s(b.size()), z(b.size()), t(b.size());
+  // over the owned rows (local_dot), then over the pieces
+  auto local_dot = [&](const V& a, const V& c) {
+    return blocked_sum(own, [&](Index i) { return inv_diag[i] > 0.0 ? a[i].dot(c[i]) : 0.0; }, parallel);
+  };
   auto dot = [&](const V& a, const V& c) {
-    return blocked_sum(n, [&](Index i) { return inv_diag[i] > 0.0 ? a[i].dot(c[i]) : 0.0; }, parallel);
+    double d = local_dot(a, c);
+    reduce_over_pieces(part, false, d);
+    return d;
   };
   const double bb = dot(b, b);
   residual = 0.0;
@@ -173,8 +204,9 @@ Index bicgstab(Apply apply, const std::vector<double>& inv_diag, const std::vect
       z[i] = inv_diag[i] * s[i];
     }
     apply(z, t);
-    const double tt = dot(t, t);
-    omega = tt > 0.0 ? dot(t, s) / tt : 0.0;
+    double tt = local_dot(t, t), ts = local_dot(t, s);
+    reduce_over_pieces(part, false, tt, ts);
+    omega = tt > 0.0 ? ts / tt : 0.0;
     for (Index i = 0; i < n; ++i) {
       if (!(inv_diag[i] > 0.0)) continue;
       x[i] += alpha * y[i] + omega * z[i];

@@ -10,7 +10,11 @@
 //   shifting's U_max);
 // - components: turns the local labels of the connected components (−1 stays −1) into
 //   global ones, in place, and returns the global count: a body split over pieces is one
-//   component, and the projections act per component (momentum_projection.hpp).
+//   component, and the projections act per component (momentum_projection.hpp);
+// - refresh: overwrites the halo rows' entries of a per-row array (rows × width doubles,
+//   row-major) with their owners' values. The thick halo holds the state at the step's
+//   start; the implicit solve (implicit_step.hpp) applies its operator to vectors that
+//   change every iteration, whose neighbours' entries must be the owners' current ones.
 //
 // Sums over particles run over the owned rows only; every row is then updated with the
 // global result. A default Partition (owned < 0) is the single-process solver.
@@ -26,6 +30,7 @@ struct Partition {
   std::function<void(std::vector<double>&)> sum;
   std::function<void(std::vector<double>&)> max;
   std::function<Index(std::vector<Index>&, Index)> components;
+  std::function<void(double* values, Index rows, int width)> refresh;
 
   bool active() const { return owned >= 0; }
   // Rows whose sums count: the owned rows, or all n.
@@ -35,6 +40,12 @@ struct Partition {
   }
   void global_max(std::vector<double>& v) const {
     if (active() && max) max(v);
+  }
+  // The halo rows of v take their owners' values (nothing in one process).
+  template <int Dim>
+  void refresh_halo(std::vector<Vec<Dim>>& v) const {
+    static_assert(sizeof(Vec<Dim>) == Dim * sizeof(double), "Vec<Dim> rows are packed doubles");
+    if (active() && refresh) refresh(v.data()->data(), static_cast<Index>(v.size()), Dim);
   }
 };
 
