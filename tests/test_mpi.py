@@ -8,6 +8,7 @@ Every run is a subprocess (`mpiexec -n P python tests/_mpi_case.py ...`, one thr
 process). Skipped with a message only where mpi4py or mpiexec is missing or cannot start
 two processes."""
 
+import ast
 import functools
 import os
 import re
@@ -109,6 +110,10 @@ def test_processes_give_the_single_process_answer(mpi, tmp_path_factory, scene, 
     assert int(got["steps"]) == int(ref["steps"]) >= 150
     assert np.array_equal(got["ids"], ref["ids"])
     assert dx <= TOL
+    # The halo is kept (its rows renewed in place) until a particle has moved half the
+    # skin: measured 5-11 builds in about 200 steps; every step before.
+    stats = ast.literal_eval(str(got["stats"]))
+    assert stats["halo_builds"] <= 0.1 * stats["steps"]
     assert du <= 1e-10
     assert np.abs(got["F"] - ref["F"]).max() <= 1e-10  # the gathered state is the whole state
     assert np.allclose(got["pressure"], ref["pressure"], rtol=1e-9,

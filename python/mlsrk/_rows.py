@@ -91,6 +91,14 @@ class RowLayout:
             # a reshape of such a view would be a copy)
             getattr(solver, name)[...] = packed[:, sl].reshape((n,) + self.shapes[name])
 
+    def write_rows(self, solver, start: int, packed: np.ndarray) -> None:
+        """Overwrites the solver's rows [start, start + len(packed)) with the packed rows
+        (the particle count and the other rows unchanged)."""
+        n = len(packed)
+        for name in self.names:
+            sl = self.slices[name]
+            getattr(solver, name)[start:start + n] = packed[:, sl].reshape((n,) + self.shapes[name])
+
     @staticmethod
     def concat(parts: list) -> dict:
         return {name: np.concatenate([p[name] for p in parts]) for name in parts[0]}

@@ -68,8 +68,19 @@ def halo_passes(params) -> int:
 
 
 def halo_depth(params) -> float:
-    """Thickness of the halo (m): halo_passes kernel supports 2a, a = kernel_scale Δx."""
-    return halo_passes(params) * 2.0 * params.kernel_scale * params.spacing
+    """Thickness of the halo (m): halo_passes kernel supports 2a, a = kernel_scale Δx, plus
+    the neighbour skin's margin (halo_margin)."""
+    return halo_passes(params) * 2.0 * params.kernel_scale * params.spacing + halo_margin(params)
+
+
+def halo_margin(params) -> float:
+    """The halo's margin for the steps it is kept (m): the neighbour lists' skin 2a · skin.
+    The halo rows stay the same, their state renewed from their owners, until a particle
+    has moved half of it since the halo was built; then the particles migrate and the halo
+    is rebuilt. Every particle within the passes' depth of an owned one is then still
+    among the rows (each of the two moved less than half the margin), and the rows stay
+    put between builds, so the core reuses its neighbour lists as on one process."""
+    return 2.0 * params.kernel_scale * params.spacing * params.neighbor_skin
 
 
 class DistributedSolver:
@@ -97,9 +108,12 @@ class DistributedSolver:
         self._halo_rows = 0
         self._stepped = False
         self._fingerprint = None
-        self.stats = {"steps": 0, "halo_rows": 0, "owned_rows": 0, "halo_bytes": 0, "refresh_bytes": 0,
-                      "migrated_rows": 0, "exchange_seconds": 0.0, "step_seconds": 0.0,
-                      "cpu_seconds": 0.0, "mpi_cpu_seconds": 0.0}
+        self._built_x = None  # owned positions when the halo was built (None: build it)
+        self._halo_sent: list = []
+        self._balanced_at = self._reordered_at = None
+        self.stats = {"steps": 0, "halo_builds": 0, "halo_rows": 0, "owned_rows": 0, "halo_bytes": 0,
+                      "refresh_bytes": 0, "migrated_rows": 0, "exchange_seconds": 0.0,
+                      "step_seconds": 0.0, "cpu_seconds": 0.0, "mpi_cpu_seconds": 0.0}
 
     # ---- scene building: recorded for the per-process solver, forwarded -------------
     def __getattr__(self, name):
@@ -225,6 +239,8 @@ class DistributedSolver:
         mine = mine[self._cell_order(x[mine])]
         self._layout.write(self._local, self._layout.take_from(g, mine))
         self._n_own = len(mine)
+        self._built_x = None  # new rows: migrate and build the halo at the next step
+        self._balanced_at = int(g.steps)
         self._stepped = False  # the local solver's pressure rows are not the owned rows
         loc = self._local
         loc.set_time(g.time)
@@ -243,13 +259,15 @@ class DistributedSolver:
 
     def _migrate(self):
         """Drops the halo, sends the particles that left the slab to its owner and appends
-        those that arrived; the slabs are recut by particle count every REBALANCE_INTERVAL
-        steps, the owned rows put in cell order every reorder_interval steps."""
+        those that arrived; the slabs are recut by particle count when REBALANCE_INTERVAL
+        steps have passed since the last cut, the owned rows put in cell order when
+        reorder_interval steps have passed since the last reorder."""
         lay, comm, rank, loc = self._layout, self._comm, self._comm.Get_rank(), self._local
         steps = int(loc.steps)
         x = np.asarray(loc.positions[:self._n_own])
-        if steps % REBALANCE_INTERVAL == 0:
+        if self._balanced_at is None or steps - self._balanced_at >= REBALANCE_INTERVAL:
             self._balance(x)
+            self._balanced_at = steps
         dest = self._slabs.owner(x)
         blocks = [lay.pack_from(loc, np.flatnonzero(dest == r)) if r != rank else
                   np.empty((0, lay.width)) for r in range(comm.Get_size())]
@@ -258,8 +276,9 @@ class DistributedSolver:
         self.stats["migrated_rows"] += len(arrived)
         keep = np.flatnonzero(dest == rank)
         reorder = self._params.reorder_interval
-        if reorder > 0 and steps % reorder == 0:
+        if reorder > 0 and (self._reordered_at is None or steps - self._reordered_at >= reorder):
             keep = keep[self._cell_order(x[keep])]
+            self._reordered_at = steps
         else:
             keep = _fill_holes(keep, len(x))
         loc.select_particles(keep)
@@ -310,8 +329,39 @@ class DistributedSolver:
 
         self._local.set_partition(n_own, reduce_sum, reduce_max, components, refresh)
         self._halo_rows = n_halo
+        self._halo_sent = sent
+        self._built_x = np.array(loc.positions[:n_own])  # (x may point at the storage before the append)
+        self.stats["halo_builds"] += 1
         self.stats["halo_rows"] += n_halo
         self.stats["owned_rows"] += n_own
+
+    def _halo_kept(self) -> bool:
+        """Whether the halo rows can stay (halo_margin): no particle of any process has
+        moved half the margin since the halo was built (minimum image on periodic axes)."""
+        from mpi4py import MPI
+        if self._built_x is None:
+            return False
+        d = np.asarray(self._local.positions[:self._n_own]) - self._built_x
+        for k, periodic in enumerate(self._periodic):
+            if periodic:
+                length = self._hi[k] - self._lo[k]
+                d[:, k] -= length * np.round(d[:, k] / length)
+        moved = float(np.sqrt(np.max(np.einsum("ij,ij->i", d, d), initial=0.0)))
+        with self._in_mpi():
+            moved = self._comm.allreduce(moved, op=MPI.MAX)
+        return moved < 0.5 * halo_margin(self._params)
+
+    def _refresh_halo(self):
+        """The kept halo rows take their owners' current state (the same rows, in place:
+        the core's neighbour lists stay valid)."""
+        lay, loc = self._layout, self._local
+        blocks = [lay.pack_from(loc, r) for r in self._halo_sent]
+        with self._in_mpi():
+            halo = exchange_rows(self._comm, blocks)
+        lay.write_rows(loc, self._n_own, halo)
+        self.stats["halo_bytes"] += halo.nbytes
+        self.stats["halo_rows"] += len(halo)
+        self.stats["owned_rows"] += self._n_own
 
     def _collective(self, fn):
         """Runs fn() on every process; a DivergenceError on any stops all of them with the
@@ -366,8 +416,11 @@ class DistributedSolver:
         import time as _t
         c0 = time.process_time()
         t0 = _t.perf_counter()
-        self._migrate()
-        self._build_halo()
+        if self._halo_kept():
+            self._refresh_halo()
+        else:
+            self._migrate()
+            self._build_halo()
         t1 = _t.perf_counter()
         bound = None
         if dt is None:

@@ -317,9 +317,10 @@ void Solver<Dim>::neighbor_pass() {
   // ghosts, never of particles, so their own correction is never used.
   rows_ = n + ghosts_.near;
   // With a skin the lists are filtered from candidates kept over steps (the same lists).
-  // A piece of a distributed run gets a new halo from its driver every step: no reuse.
+  // A piece of a distributed run keeps its rows (halo included) between the driver's
+  // halo builds, which change them through resize/select (docs/distributed.md).
   const double skin = params_.neighbor_skin;
-  if (skin > 0.0 && !partition_.active() && SkinNeighbors<Dim>::usable(domain_, support * (1.0 + skin))) {
+  if (skin > 0.0 && SkinNeighbors<Dim>::usable(domain_, support * (1.0 + skin))) {
     const bool rebuilt = skin_.update(p_.x, colliders_, walls_, domain_, support, skin, ghosts_, wx_, rows_, neighbors_);
     ++(rebuilt ? neighbor_builds_ : neighbor_reuses_);
   } else {

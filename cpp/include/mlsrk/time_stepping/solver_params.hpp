@@ -127,8 +127,8 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
        "step): candidates within 2a (1 + skin) are found once and filtered to the support "
        "each step until a particle or wall image has moved more than a · skin along an axis "
        "(or storage is reordered, particles or obstacles change); the lists, hence the "
-       "results, are the same bits as without a skin (neighbor_skin.hpp). Not used in a "
-       "distributed run, whose halo is renewed every step, nor along periodic axes shorter "
+       "results, are the same bits as without a skin (neighbor_skin.hpp). In a distributed run "
+       "it is also the halo's margin (docs/distributed.md). Not used along periodic axes shorter "
        "than 12a (1 + skin)"},
       {"shifting", &SolverParams::shifting, 0.0, 100.0, false, false, "1",
        "particle-shifting coefficient β for fluids (0: off): particles also move with "
