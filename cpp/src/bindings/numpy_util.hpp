@@ -42,4 +42,14 @@ py::array_t<Scalar> to_numpy(std::vector<T>&& v, std::vector<py::ssize_t> shape)
   return py::array_t<Scalar>(shape, reinterpret_cast<Scalar*>(owner->data()), free_when_done);
 }
 
+// A Dim-vector from a list, naming the argument if its length is wrong.
+template <int Dim>
+Vec<Dim> vec_from(const std::vector<double>& v, const char* name) {
+  if (v.size() != Dim)
+    throw py::value_error(std::string(name) + " must have " + std::to_string(Dim) + " entries");
+  Vec<Dim> out;
+  for (int k = 0; k < Dim; ++k) out[k] = v[k];
+  return out;
+}
+
 }  // namespace mlsrk::bind

@@ -89,6 +89,40 @@ struct MaterialParams {
   }
 };
 
+// Every member of MaterialParams with its name, for code that lists them all (the Python
+// binding, mlsrk._core.MaterialParams): f(name, &MaterialParams::member). A member added
+// to the struct is added here.
+template <class F>
+void for_each_material_param(F&& f) {
+  f("kind", &MaterialParams::kind);
+  f("density", &MaterialParams::density);
+  f("bulk_modulus", &MaterialParams::bulk_modulus);
+  f("gamma", &MaterialParams::gamma);
+  f("volume_relaxation", &MaterialParams::volume_relaxation);
+  f("tension", &MaterialParams::tension);
+  f("mu", &MaterialParams::mu);
+  f("lambda", &MaterialParams::lambda);
+  f("viscosity", &MaterialParams::viscosity);
+  f("bulk_viscosity", &MaterialParams::bulk_viscosity);
+  f("theta_c", &MaterialParams::theta_c);
+  f("theta_s", &MaterialParams::theta_s);
+  f("hardening", &MaterialParams::hardening);
+  f("friction_angle", &MaterialParams::friction_angle);
+  f("cohesion", &MaterialParams::cohesion);
+  f("volume_correction", &MaterialParams::volume_correction);
+  f("friction_angle_dynamic", &MaterialParams::friction_angle_dynamic);
+  f("grain_diameter", &MaterialParams::grain_diameter);
+  f("inertial_number_i0", &MaterialParams::inertial_number_i0);
+  f("yield_stress", &MaterialParams::yield_stress);
+  f("plastic_viscosity", &MaterialParams::plastic_viscosity);
+  f("phases", &MaterialParams::phases);
+  f("phase_material", &MaterialParams::phase_material);
+  f("rule", &MaterialParams::rule);
+  f("yield_threshold", &MaterialParams::yield_threshold);
+  f("yield_width", &MaterialParams::yield_width);
+  f("yield_rule", &MaterialParams::yield_rule);
+}
+
 template <int Dim>
 inline double fluid_pressure(const MaterialParams& p, double J) {
   const double pressure = p.bulk_modulus / p.gamma * (std::pow(J, -p.gamma) - 1.0);

@@ -1,10 +1,13 @@
-// Bindings for the constitutive building blocks of plasticity (svd.hpp,
-// return_mapping.hpp, mixture.hpp), vectorized over particles, for tests and diagnostics:
+// Bindings of the materials module: the model table and MaterialParams
+// (material_models.hpp, material.hpp), and the constitutive building blocks (svd.hpp,
+// return_mapping.hpp, mixture.hpp) vectorized over particles, for tests and diagnostics:
 // mlsrk._core.signed_svd, return_mapping, yield_function, energy_density,
 // fluid_J_at_pressure, mix_params.
 #include <pybind11/stl.h>
 
+#include "mlsrk/materials/material_models.hpp"
 #include "mlsrk/materials/mixture.hpp"
+#include "mlsrk/materials/number_density.hpp"
 #include "mlsrk/materials/return_mapping.hpp"
 #include "mlsrk/materials/svd.hpp"
 #include "numpy_util.hpp"
@@ -101,9 +104,81 @@ py::array_t<double> stress_dim(const MaterialParams& p, const DoubleArray& Fa, c
   return matrices_to<Dim>(out);
 }
 
+// MaterialKind (one value per model), the model table for Python (mlsrk.materials generates
+// its classes from it), material_params (the user's values → MaterialParams, checked) and
+// may_join_mixture, the mixing rule (material_models.hpp).
+void bind_material_models(py::module_& m) {
+  py::enum_<MaterialKind> kinds(m, "MaterialKind");
+  for (const MaterialModel& model : material_models()) kinds.value(model.name, model.kind);
+  m.def("material_models", []() {
+    py::list out;
+    for (const MaterialModel& model : material_models()) {
+      py::list params;
+      for (const MaterialParamInfo& p : model.params) {
+        py::dict d;
+        d["name"] = p.name;
+        d["required"] = std::isinf(p.default_value);
+        d["default"] = p.optional && std::isnan(p.default_value) ? py::none()
+                       : p.is_bool ? py::object(py::bool_(p.default_value != 0.0))
+                                   : py::object(py::float_(p.default_value));
+        d["lo"] = p.lo;
+        d["hi"] = p.hi;
+        d["lo_open"] = p.lo_open;
+        d["hi_open"] = p.hi_open;
+        d["unit"] = p.unit;
+        d["doc"] = p.doc;
+        d["kind"] = p.is_bool ? "bool" : "real";
+        d["optional"] = p.optional;
+        d["true_value"] = p.true_value;
+        params.append(d);
+      }
+      py::dict d;
+      d["name"] = model.name;
+      d["paper"] = model.paper;
+      d["kind"] = model.kind;
+      d["plastic"] = is_plastic(model.kind);
+      d["doc"] = model.doc;
+      d["params"] = params;
+      d["fluid_phases"] = model.fluid_phases;
+      out.append(d);
+    }
+    return out;
+  }, "The material model table (material_models.hpp): one dict per model.");
+  m.def("material_params", [](const std::string& name, const std::vector<double>& values) {
+    const MaterialModel* model = find_material_model(name);
+    if (!model) throw py::value_error("unknown material model " + name);
+    check_material(*model, values);
+    return model->to_params(values);
+  }, py::arg("model"), py::arg("values"),
+     "MaterialParams of `model` from its parameters' values (NaN: unset), checked: ValueError "
+     "naming the parameter, value and range.");
+  m.def("may_join_mixture", &may_join_mixture, py::arg("mixture"), py::arg("phase"),
+        "Whether a phase of kind `phase` may join a mixture of kind `mixture`.");
+}
+
 }  // namespace
 
-void bind_plasticity(py::module_& m) {
+void bind_materials(py::module_& m) {
+  m.def("number_density_constants", [](int dim, double spacing, double a) {
+    double C = 0.0, kappa = 0.0;
+    if (dim == 2) number_density_constants<2>(spacing, a, C, kappa);
+    else number_density_constants<3>(spacing, a, C, kappa);
+    return py::make_tuple(C, kappa);
+  }, py::arg("dim"), py::arg("spacing"), py::arg("a"),
+  "C and κ of the number-density pressure (number_density.hpp) for the rest lattice.");
+  bind_material_models(m);
+  py::enum_<MixRule>(m, "MixRule")
+      .value("Linear", MixRule::Linear)
+      .value("Geometric", MixRule::Geometric)
+      .value("Harmonic", MixRule::Harmonic);
+  // One attribute per member (for_each_material_param, material.hpp); `lambda` is a
+  // Python keyword: lambda_.
+  py::class_<MaterialParams> params(m, "MaterialParams");
+  params.def(py::init<>()).def("sound_speed", &MaterialParams::sound_speed);
+  for_each_material_param([&](const char* name, auto member) {
+    params.def_readwrite(std::string(name) == "lambda" ? "lambda_" : name, member);
+  });
+
   m.def("signed_svd", [](const DoubleArray& F) {
     return dim_of(F) == 2 ? svd_dim<2>(F) : svd_dim<3>(F);
   }, py::arg("F"), "F = U diag(σ) Vᵀ with rotations U, V; returns (U, σ, V), σ_d < 0 when det F < 0.");

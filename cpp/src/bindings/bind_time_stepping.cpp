@@ -1,4 +1,5 @@
-// Bindings for the time stepper: mlsrk._core.Solver2d / Solver3d. Particle fields are
+// Bindings of the time_stepping module: mlsrk._core.Solver2d / Solver3d, SolverParams,
+// DivergenceError and the particle field table. Particle fields are
 // NumPy views into the solver's storage that keep the solver alive; they stay valid
 // until particles are added (storage may move then).
 #include <pybind11/eigen.h>
@@ -98,15 +99,6 @@ py::list particle_fields() {
       out.append(field_dict(info, py::dtype::of<double>()));
   });
   for (const auto& info : derived_field_table()) out.append(field_dict(info, py::dtype::of<double>()));
-  return out;
-}
-
-template <int Dim>
-Vec<Dim> vec_from(const std::vector<double>& v, const char* name) {
-  if (v.size() != Dim)
-    throw py::value_error(std::string(name) + " must have " + std::to_string(Dim) + " entries");
-  Vec<Dim> out;
-  for (int k = 0; k < Dim; ++k) out[k] = v[k];
   return out;
 }
 
@@ -314,77 +306,6 @@ void bind_solver_dim(py::module_& m, const char* name) {
            "Hydrostatic start of the fluid particles `rows` (storage rows) of `material` (hydrostatic.hpp).");
   bind_state_views<Dim>(cls);
 
-  py::class_<Collider<Dim>>(m, (std::string("Collider") + std::to_string(Dim) + "d").c_str())
-      .def(py::init<>())
-      .def_readwrite("shape", &Collider<Dim>::shape)
-      .def_readwrite("contact", &Collider<Dim>::contact)
-      .def_readwrite("friction", &Collider<Dim>::friction)
-      .def_readwrite("inside_out", &Collider<Dim>::inside_out)
-      .def_readwrite("center", &Collider<Dim>::center)
-      .def_readwrite("normal", &Collider<Dim>::normal)
-      .def_readwrite("half", &Collider<Dim>::half)
-      .def_readwrite("radius", &Collider<Dim>::radius)
-      .def_readwrite("half_height", &Collider<Dim>::half_height)
-      .def_readwrite("axis", &Collider<Dim>::axis)
-      .def_readwrite("velocity", &Collider<Dim>::velocity)
-      .def("distance", [](const Collider<Dim>& c, const std::vector<double>& x) {
-        Vec<Dim> n;
-        const double phi = c.distance(vec_from<Dim>(x, "x"), n);
-        return py::make_tuple(phi, std::vector<double>(n.data(), n.data() + Dim));
-      });
-}
-
-
-// MaterialKind (one value per model), the model table for Python (mlsrk.materials generates
-// its classes from it), material_params (the user's values → MaterialParams, checked) and
-// may_join_mixture, the mixing rule (material_models.hpp).
-void bind_material_models(py::module_& m) {
-  py::enum_<MaterialKind> kinds(m, "MaterialKind");
-  for (const MaterialModel& model : material_models()) kinds.value(model.name, model.kind);
-  m.def("material_models", []() {
-    py::list out;
-    for (const MaterialModel& model : material_models()) {
-      py::list params;
-      for (const MaterialParamInfo& p : model.params) {
-        py::dict d;
-        d["name"] = p.name;
-        d["required"] = std::isinf(p.default_value);
-        d["default"] = p.optional && std::isnan(p.default_value) ? py::none()
-                       : p.is_bool ? py::object(py::bool_(p.default_value != 0.0))
-                                   : py::object(py::float_(p.default_value));
-        d["lo"] = p.lo;
-        d["hi"] = p.hi;
-        d["lo_open"] = p.lo_open;
-        d["hi_open"] = p.hi_open;
-        d["unit"] = p.unit;
-        d["doc"] = p.doc;
-        d["kind"] = p.is_bool ? "bool" : "real";
-        d["optional"] = p.optional;
-        d["true_value"] = p.true_value;
-        params.append(d);
-      }
-      py::dict d;
-      d["name"] = model.name;
-      d["paper"] = model.paper;
-      d["kind"] = model.kind;
-      d["plastic"] = is_plastic(model.kind);
-      d["doc"] = model.doc;
-      d["params"] = params;
-      d["fluid_phases"] = model.fluid_phases;
-      out.append(d);
-    }
-    return out;
-  }, "The material model table (material_models.hpp): one dict per model.");
-  m.def("material_params", [](const std::string& name, const std::vector<double>& values) {
-    const MaterialModel* model = find_material_model(name);
-    if (!model) throw py::value_error("unknown material model " + name);
-    check_material(*model, values);
-    return model->to_params(values);
-  }, py::arg("model"), py::arg("values"),
-     "MaterialParams of `model` from its parameters' values (NaN: unset), checked: ValueError "
-     "naming the parameter, value and range.");
-  m.def("may_join_mixture", &may_join_mixture, py::arg("mixture"), py::arg("phase"),
-        "Whether a phase of kind `phase` may join a mixture of kind `mixture`.");
 }
 
 // SolverParams with one property per row of solver_param_table (a choice as its name),
@@ -448,81 +369,12 @@ void bind_solver_params(py::module_& m) {
 
 }  // namespace
 
-void bind_solver(py::module_& m) {
+void bind_time_stepping(py::module_& m) {
   py::register_exception<DivergenceError>(m, "DivergenceError", PyExc_RuntimeError);
-
-  bind_material_models(m);
-  py::enum_<MixRule>(m, "MixRule")
-      .value("Linear", MixRule::Linear)
-      .value("Geometric", MixRule::Geometric)
-      .value("Harmonic", MixRule::Harmonic);
-  py::enum_<ColliderShape>(m, "ColliderShape")
-      .value("Plane", ColliderShape::Plane)
-      .value("Box", ColliderShape::Box)
-      .value("Sphere", ColliderShape::Sphere)
-      .value("Cylinder", ColliderShape::Cylinder);
-  py::enum_<Contact>(m, "Contact")
-      .value("Sticky", Contact::Sticky)
-      .value("Slip", Contact::Slip)
-      .value("Separate", Contact::Separate);
-
-  py::class_<MaterialParams>(m, "MaterialParams")
-      .def(py::init<>())
-      .def_readwrite("kind", &MaterialParams::kind)
-      .def_readwrite("density", &MaterialParams::density)
-      .def_readwrite("bulk_modulus", &MaterialParams::bulk_modulus)
-      .def_readwrite("gamma", &MaterialParams::gamma)
-      .def_readwrite("volume_relaxation", &MaterialParams::volume_relaxation)
-      .def_readwrite("tension", &MaterialParams::tension)
-      .def_readwrite("mu", &MaterialParams::mu)
-      .def_readwrite("lambda_", &MaterialParams::lambda)
-      .def_readwrite("viscosity", &MaterialParams::viscosity)
-      .def_readwrite("bulk_viscosity", &MaterialParams::bulk_viscosity)
-      .def_readwrite("theta_c", &MaterialParams::theta_c)
-      .def_readwrite("theta_s", &MaterialParams::theta_s)
-      .def_readwrite("hardening", &MaterialParams::hardening)
-      .def_readwrite("friction_angle", &MaterialParams::friction_angle)
-      .def_readwrite("cohesion", &MaterialParams::cohesion)
-      .def_readwrite("friction_angle_dynamic", &MaterialParams::friction_angle_dynamic)
-      .def_readwrite("grain_diameter", &MaterialParams::grain_diameter)
-      .def_readwrite("inertial_number_i0", &MaterialParams::inertial_number_i0)
-      .def_readwrite("volume_correction", &MaterialParams::volume_correction)
-      .def_readwrite("yield_stress", &MaterialParams::yield_stress)
-      .def_readwrite("plastic_viscosity", &MaterialParams::plastic_viscosity)
-      .def_readwrite("phases", &MaterialParams::phases)
-      .def_readwrite("phase_material", &MaterialParams::phase_material)
-      .def_readwrite("rule", &MaterialParams::rule)
-      .def_readwrite("yield_threshold", &MaterialParams::yield_threshold)
-      .def_readwrite("yield_width", &MaterialParams::yield_width)
-      .def_readwrite("yield_rule", &MaterialParams::yield_rule)
-      .def("sound_speed", &MaterialParams::sound_speed);
 
   bind_solver_params(m);
   m.def("particle_fields", &particle_fields,
         "The per-particle field table (particles.hpp, particle_fields.hpp): one dict per field.");
-
-  py::enum_<FreeEnergy>(m, "FreeEnergy")
-      .value("DoubleWell", FreeEnergy::DoubleWell)
-      .value("Quadratic", FreeEnergy::Quadratic);
-  py::enum_<Mobility>(m, "Mobility")
-      .value("Constant", Mobility::Constant)
-      .value("Degenerate", Mobility::Degenerate);
-  py::enum_<PhaseIntegrator>(m, "PhaseIntegrator")
-      .value("Euler", PhaseIntegrator::Euler)
-      .value("Rkl2", PhaseIntegrator::Rkl2);
-  py::class_<PhaseFieldParams>(m, "PhaseFieldParams")
-      .def(py::init<>())
-      .def_readwrite("enabled", &PhaseFieldParams::enabled)
-      .def_readwrite("phases", &PhaseFieldParams::phases)
-      .def_readwrite("kappa", &PhaseFieldParams::kappa)
-      .def_readwrite("barrier", &PhaseFieldParams::barrier)
-      .def_readwrite("mobility", &PhaseFieldParams::mobility)
-      .def_readwrite("mobility_floor", &PhaseFieldParams::mobility_floor)
-      .def_readwrite("free_energy", &PhaseFieldParams::free_energy)
-      .def_readwrite("mobility_model", &PhaseFieldParams::mobility_model)
-      .def_readwrite("integrator", &PhaseFieldParams::integrator)
-      .def_readwrite("stabilization", &PhaseFieldParams::stabilization)
-      .def_readwrite("safety", &PhaseFieldParams::safety);
 
   bind_solver_dim<2>(m, "Solver2d");
   bind_solver_dim<3>(m, "Solver3d");
