@@ -225,10 +225,8 @@ double Solver<Dim>::step(double dt) {
 }
 
 template <int Dim>
-double Solver<Dim>::wave_step() const {
-  double c_max = 0.0;
-  for (const auto& m : materials_) c_max = std::max(c_max, m.sound_speed());
-  const Index n = p_.size(), own = partition_.rows(n);
+double Solver<Dim>::max_speed() const {
+  const Index own = partition_.rows(p_.size());
   double u_max = 0.0;
 #pragma omp parallel for reduction(max : u_max) schedule(static) if (parallel_items(own))
   for (Index i = 0; i < own; ++i) u_max = std::max(u_max, p_.u[i].norm());
@@ -237,6 +235,14 @@ double Solver<Dim>::wave_step() const {
     partition_.global_max(v);
     u_max = v[0];
   }
+  return u_max;
+}
+
+template <int Dim>
+double Solver<Dim>::wave_step() const {
+  double c_max = 0.0;
+  for (const auto& m : materials_) c_max = std::max(c_max, m.sound_speed());
+  const double u_max = max_speed();
   return c_max + u_max > 0.0 ? params_.cfl * params_.spacing / (c_max + u_max) : 0.0;
 }
 
@@ -956,15 +962,7 @@ void Solver<Dim>::shifting_velocities(double dt) {
   if (!(params_.shifting > 0.0)) return;  // advection_pass reads shift_ only when on
   const Index n = p_.size();
   shift_.assign(static_cast<size_t>(n), Vec<Dim>::Zero());
-  const Index own_rows = partition_.rows(n);
-  double u_max = 0.0;
-#pragma omp parallel for reduction(max : u_max) schedule(static) if (parallel_items(n))
-  for (Index i = 0; i < own_rows; ++i) u_max = std::max(u_max, p_.u[i].norm());
-  if (partition_.active()) {
-    std::vector<double> buf{u_max};
-    partition_.global_max(buf);
-    u_max = buf[0];
-  }
+  const double u_max = max_speed();
   const double a = correction_params_.a, inv_a = 1.0 / a;
   // u_s = −D ∇C / Δt with ∇C_i = Σ_j V_j ∇_{x_i} W(x_i − x_j), W = Φ(·/a)/a^d, and the
   // per-step diffusion D = β a U Δt: a∇C is dimensionless (~ the relative nonuniformity),

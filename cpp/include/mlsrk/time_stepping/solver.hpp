@@ -183,6 +183,7 @@ class Solver {
   // acoustic/elastic bound, |u|_max over every piece): the blending's share per step is
   // scaled by Δt over it (advection_pass).
   double wave_step() const;
+  double max_speed() const;  // max |u| over the particles (every piece's, in a distributed run)
   // Throws DivergenceError naming the step and up to 10 particles for which bad(i) holds
   // ("<what> diverged at step …: k particle(s) with <state>, ids … . <advice>").
   template <class Bad>
