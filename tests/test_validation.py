@@ -31,24 +31,33 @@ def test_taylor_green_follows_the_analytic_vortex():
     assert abs(r["decay_rate"] / r["decay_rate_exact"] - 1.0) < 0.05
 
 
-def test_poiseuille_start_up_follows_the_series_solution_and_converges():
-    """Morris et al. (1997)'s start-up of plane Poiseuille flow (Re = 1.25, sticky walls,
-    defaults) to t = 5 s at 10, 20 and 40 rows across the gap (~6 s). Measured, in units of
-    u_max: L2 0.0456 / 0.0162 / 0.0068, L∞ 0.089 / 0.034 / 0.013, centre speed 0.994 /
-    0.988 / 0.993 of the exact one, odd–even zigzag 0.018 / 0.008 / 0.003. Tolerances
-    about 1.25× those. With the earlier blending share (fixed per step, a numerical
-    viscosity under the viscous Δt) 40 rows gave L2 0.0158 (rows unpinned by a contact
-    distance of 0.3 Δx), and with the fluid's first rows pinned to the walls 0.0178 (20
-    rows: 0.042)."""
-    got = {rows: poiseuille(rows, threads=1) for rows in (10, 20, 40)}
+@pytest.mark.parametrize("blending", [0.98, 1.0])
+def test_poiseuille_start_up_follows_the_series_solution_and_converges(blending):
+    """Morris et al. (1997)'s start-up of plane Poiseuille flow (Re = 1.25, sticky walls)
+    to t = 5 s at 10, 20 and 40 rows across the gap (~7 s each). Measured, in units of
+    u_max, at the default blending 0.98: L2 0.0222 / 0.0120 / 0.0060, the centre 3.3 /
+    1.7 / 0.9 % slow (the blending's numerical viscosity, (1 − α_b) a²/(6 Δt_wave), ~4 %
+    of ν at 10 rows: first order), the first rows 4.3 / 2.1 / 1.0 % slow; without blending
+    L2 0.0098 / 0.0031 / 0.0014, zigzag 0.0041 / 0.0011 / 0.0004. Tolerances about 1.25×
+    those. Before the sticky images' shear was continued through the wall (docs/design.md
+    §6) the first rows ran 47 / 35 / 26 % fast (L2 0.046 / 0.016 / 0.0068); with the
+    fluid's first rows pinned to the walls L2 was 0.099 / 0.041 / 0.017."""
+    got = {rows: poiseuille(rows, threads=1, blending=blending) for rows in (10, 20, 40)}
     for rows, r in got.items():
         print(f"{rows} rows: L2 {r['l2']:.4f} Linf {r['linf']:.4f} centre {r['centre']:.4f} "
               f"zigzag {r['zigzag']:.4f} first row {r['first_row']:.3f} steps {r['steps']}")
-    assert got[10]["l2"] < 0.057 and got[20]["l2"] < 0.020 and got[40]["l2"] < 0.0085
-    assert got[20]["linf"] < 0.042 and got[40]["linf"] < 0.016
-    assert all(abs(r["centre"] - 1.0) < 0.015 for r in got.values())
-    assert got[20]["zigzag"] < 0.010 and got[40]["zigzag"] < 0.004
-    assert got[40]["l2"] < 0.5 * got[20]["l2"] < 0.25 * got[10]["l2"]
+    l2 = [got[k]["l2"] for k in (10, 20, 40)]
+    if blending < 1.0:
+        assert all(a < b for a, b in zip(l2, [0.028, 0.015, 0.0075]))
+        for rows, slow in ((10, 0.041), (20, 0.022), (40, 0.011)):
+            assert 1.0 - slow < got[rows]["centre"] < 1.0
+            assert abs(got[rows]["first_row"] - 1.0) < 1.25 * slow
+        assert l2[2] < 0.6 * l2[1] and l2[1] < 0.65 * l2[0]  # first order: the blending
+    else:
+        assert all(a < b for a, b in zip(l2, [0.0125, 0.004, 0.0018]))
+        assert all(abs(got[rows]["centre"] - 1.0) < tol for rows, tol in ((10, 0.009), (20, 0.004), (40, 0.002)))
+        assert all(got[rows]["zigzag"] < tol for rows, tol in ((10, 0.006), (20, 0.0015), (40, 0.0006)))
+        assert l2[2] < 0.55 * l2[1] and l2[1] < 0.4 * l2[0]
 
 
 def test_poiseuille_series_solution():

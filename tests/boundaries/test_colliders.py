@@ -107,18 +107,21 @@ def test_flow_does_not_penetrate_a_sphere(dim):
     assert worst > -0.1 * dx
 
 
-def test_sticky_moving_plate_drives_stokes_first_problem():
+@pytest.mark.parametrize("blending,rms_tol,v_tol", [(0.98, 0.036, 0.003), (1.0, 0.014, 0.027)])
+def test_sticky_moving_plate_drives_stokes_first_problem(blending, rms_tol, v_tol):
     """A sticky plate starting at U = 0.5 m/s over fluid at rest (periodic along x, ν =
     10⁻³ m²/s, 40 rows at Δx = 2.5 mm): its position advances by U t, and at t = 0.5 s the
     fluid follows Stokes' first problem u = U erfc(d / 2√(νt)) (d: distance to the plate).
-    A fluid is not pinned to a sticky obstacle, its no-slip is the images' reversed
-    velocity (docs/design.md §6). Measured: RMS error 2.8 % of U, the first row 9.9 % slow
-    (the images' stress is even across the wall, so the first row feels about half the
-    wall's shear traction); pinned, as before, RMS 3.6 % with the whole profile 0.5 Δx too
-    close to the plate."""
+    A fluid is not pinned to a sticky obstacle: its no-slip is the images' reversed
+    velocity, their shear continued through the wall (docs/design.md §6). Measured: RMS
+    error 3.2 % of U at the default blending (its numerical viscosity spreads the profile:
+    the bulk 4.7 % of U fast), 1.15 % without; the first row within 0.8 % of U; the
+    vertical velocity noise 0.22 % of U, 2.1 % without blending. Before:
+    unpinned with the images' stress even, the first row 9.9 % slow; pinned, RMS 3.6 %,
+    the profile 0.5 Δx too close to the plate."""
     dx, U, nu, t_end = 0.0025, 0.5, 1e-3, 0.5
     sim = mlsrk.Simulation(dim=2, spacing=dx, domain=((0, 0), (0.02, 0.1)), periodic=(True, False),
-                           gravity=(0, 0), threads=1)
+                           gravity=(0, 0), threads=1, blending=blending)
     water = mlsrk.Fluid(density=1000.0, bulk_modulus=1000.0 * 10.0 ** 2, viscosity=1000.0 * nu)
     sim.add(mlsrk.Box((0.0, 0.0), (0.02, 0.1)), water)
     k = sim.add_collider(mlsrk.Box((-1.0, 0.1), (1.0, 0.15)), contact="sticky", velocity=(U, 0.0))
@@ -130,10 +133,12 @@ def test_sticky_moving_plate_drives_stokes_first_problem():
     err = (sim.velocities[:, 0] - exact) / U
     first = d < dx
     rms, row1 = float(np.sqrt(np.mean(err ** 2))), float(err[first].mean())
-    print(f"RMS error {rms:.4f} U, first row {row1:+.4f} U, {sim.steps} steps")
-    assert rms < 0.035
-    assert -0.12 < row1 < 0.0
-    assert np.abs(sim.velocities[:, 1]).max() < 0.01 * U
+    v_max = float(np.abs(sim.velocities[:, 1]).max()) / U
+    print(f"blending {blending}: RMS error {rms:.4f} U, first row {row1:+.4f} U, max |u_y| {v_max:.4f} U, "
+          f"{sim.steps} steps")
+    assert rms < rms_tol
+    assert abs(row1) < 0.012
+    assert v_max < v_tol
 
 
 def test_collider_dimension_and_contact_errors():

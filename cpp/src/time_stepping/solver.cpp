@@ -607,7 +607,8 @@ void Solver<Dim>::stress_pass() {
     // Only the compressive side: a ghost above a particle (a ceiling) would otherwise
     // pull it up with a tension that no liquid has.
     const double shift = std::max(0.0, rho * gravity_.dot(ghosts_.x[k - n] - p_.x[src]));
-    wsigma_[k] = ghosts_.stress(k - n, p_.sigma[src]) - shift * Mat<Dim>::Identity();
+    wsigma_[k] = ghosts_.stress(k - n, p_.sigma[src]) - shift * Mat<Dim>::Identity() +
+                 sticky_shear_extrapolation(k - n, src);
   }
   // With the number-density pressure, a fluid row's pressure leaves the Galerkin stress
   // and acts through pair forces (number_density.hpp).
@@ -624,6 +625,27 @@ void Solver<Dim>::stress_pass() {
       wsigma_[k] += share * Mat<Dim>::Identity();
     }
   }
+}
+
+template <int Dim>
+Mat<Dim> Solver<Dim>::sticky_shear_extrapolation(Index g, Index src) const {
+  // A viscous fluid's sticky image: its shear stress continued linearly through the wall
+  // instead of mirrored evenly. The image's own (the particle's σ) makes the stress
+  // gradient vanish across the wall, so the first row felt about half the wall's shear
+  // traction (Poiseuille flow: 1.35× too fast at 20 rows). The wall-normal derivative of
+  // the velocity at the wall, from the quadratic through the wall's velocity v_w and the
+  // particle's u and L n at distance d, is 2(u − v_w)/d − L n; the stress continued
+  // linearly to the image (at −d) is then σ + 4μ sym2(Δ_t ⊗ n), Δ = (u − v_w)/d − L n
+  // (tangential part), exact for a quadratic profile.
+  const MaterialParams& mat = materials_[p_.material[src]];
+  if (!ghosts_.sticky[g] || mat.kind != MaterialKind::Fluid || !(mat.viscosity > 0.0)) return Mat<Dim>::Zero();
+  const Vec<Dim> gap = p_.x[src] - ghosts_.x[g];
+  const double two_d = gap.norm();
+  if (!(two_d > 0.0)) return Mat<Dim>::Zero();
+  const Vec<Dim> nrm = gap / two_d;
+  Vec<Dim> delta = (p_.u[src] - ghosts_.wall_velocity[g]) / (0.5 * two_d) - p_.L[src] * nrm;
+  delta -= delta.dot(nrm) * nrm;
+  return 4.0 * mat.viscosity * (delta * nrm.transpose() + nrm * delta.transpose());
 }
 
 template <int Dim>

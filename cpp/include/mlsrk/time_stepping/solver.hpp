@@ -183,7 +183,10 @@ class Solver {
   // acoustic/elastic bound, |u|_max over every piece): the blending's share per step is
   // scaled by Δt over it (advection_pass).
   double wave_step() const;
-  double max_speed() const;  // max |u| over the particles (every piece's, in a distributed run)
+  double max_speed() const;
+  // The correction to sticky image g's stress (of particle src): its viscous shear
+  // continued linearly through the wall (stress_pass; docs/design.md §6).
+  Mat<Dim> sticky_shear_extrapolation(Index g, Index src) const;  // max |u| over the particles (every piece's, in a distributed run)
   // Throws DivergenceError naming the step and up to 10 particles for which bad(i) holds
   // ("<what> diverged at step …: k particle(s) with <state>, ids … . <advice>").
   template <class Bad>
