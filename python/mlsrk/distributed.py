@@ -429,11 +429,9 @@ class DistributedSolver:
             now = float(self._local.time)
             if until is not None and now + dt * (1.0 + 1e-9) >= until:
                 dt = until - now
-        taken = self._collective(lambda: self._local.step(dt))
-        if bound is not None:
-            # As Solver::advance: the bound the step was under, not the landed Δt (the
-            # implicit step's growth starts from it).
-            self._local.step_bound = bound
+        # As Solver::advance: the bound the step was under, not the landed Δt (the implicit
+        # step grows from it, the blending's share follows it).
+        taken = self._collective(lambda: self._local.step(dt, bound if bound is not None else 0.0))
         t2 = _t.perf_counter()
         self.stats["exchange_seconds"] += t1 - t0
         self.stats["step_seconds"] += t2 - t1

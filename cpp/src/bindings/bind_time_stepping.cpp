@@ -222,10 +222,12 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def("check_time_step", &S::check_time_step, py::arg("dt"),
            "The runaway check of an adaptive step for a step size chosen elsewhere.")
       .def("stable_dt", &S::stable_dt)
-      .def("step", [](S& s, double dt) {
+      .def("step", [](S& s, double dt, double bound) {
              py::gil_scoped_release release;
-             return s.step(dt);
-           }, py::arg("dt") = 0.0)
+             return bound > 0.0 ? s.step(dt, bound) : s.step(dt);
+           }, py::arg("dt") = 0.0, py::arg("bound") = 0.0,
+           "One step of dt (0: the stable Δt); bound > 0: the stable Δt it was shortened "
+           "from (as advance() does to land on a time).")
       .def("advance", [](S& s, double until) {
              py::gil_scoped_release release;
              return s.advance(until);

@@ -225,6 +225,13 @@ double Solver<Dim>::step(double dt) {
 }
 
 template <int Dim>
+double Solver<Dim>::step(double dt, double bound) {
+  if (!(dt > 0.0) || !(bound >= dt))
+    throw std::invalid_argument("step(dt, bound) needs 0 < dt <= bound");
+  return take_step(dt, bound);
+}
+
+template <int Dim>
 double Solver<Dim>::max_speed() const {
   const Index own = partition_.rows(p_.size());
   double u_max = 0.0;
@@ -1072,13 +1079,15 @@ template <int Dim>
 void Solver<Dim>::advection_pass(double dt) {
   PassTimer timer(timings_[kAdvection]);
   const Index n = p_.size();
-  // The blending's share per step, (1 − α_b) at the wave bound and in proportion to Δt
-  // below it, so that its damping per unit time does not grow as the step shrinks: under
-  // the viscous bound (Δt ∝ Δx²) a fixed share per step is a numerical viscosity that does
-  // not converge (Poiseuille flow, 40 rows: centre speed 2.2 % low, the same at 20 rows;
-  // scaled: 0.7 %, halving with Δx; benchmarks/poiseuille.py, docs/design.md §3). Steps
-  // past the wave bound (implicit) keep (1 − α_b).
-  const double share = wave_dt_ > 0.0 ? std::min(1.0, dt / wave_dt_) : 1.0;
+  // The blending's share per step, (1 − α_b) at the wave bound and in proportion to the
+  // step's bound below it, so that its damping per unit time does not grow as the step
+  // shrinks: under the viscous bound (Δt ∝ Δx²) a fixed share per step is a numerical
+  // viscosity that does not converge (Poiseuille flow, 40 rows: centre speed 2.2 % low,
+  // the same at 20 rows; scaled: 0.9 %, halving with Δx; benchmarks/poiseuille.py,
+  // docs/design.md §3). The bound, not Δt: a step shortened to land on a frame time keeps
+  // the full share (with Δt the galton_board scene, which gains energy, ran away at
+  // 1.18 s). Steps past the wave bound (implicit) keep (1 − α_b).
+  const double share = wave_dt_ > 0.0 ? std::min(1.0, step_bound_ / wave_dt_) : 1.0;
   const double alpha = 1.0 - (1.0 - params_.blending) * share;
   const bool constrained = !colliders_.empty() || walls_.enabled;
   shifting_velocities(dt);

@@ -82,6 +82,9 @@ class Solver {
   double stable_dt() const;
   // One step of size dt; dt ≤ 0 takes stable_dt().
   double step(double dt = 0.0);
+  // One step of dt under the stable bound `bound` ≥ dt it was shortened from (a step
+  // landing on a frame time, Solver::advance; a distributed run's driver).
+  double step(double dt, double bound);
   // Steps until time `until`, the last step shortened to land on it. Returns steps taken.
   Index advance(double until);
   // Passes 1–3 without moving anything: internal force f_i = −Σ_j σ_j ∇N_i(x_j) V_j and
