@@ -177,3 +177,19 @@ def test_resting_column_stays_at_rest_for_20000_steps():
     assert r["finite"], r["failure"]
     assert r["error"] < 1e-3
     assert r["max_speed_last_tenth"] < 1e-4 * r["speed_scale_sqrt_gH"]
+
+
+def test_galton_board_runs_to_its_end_time():
+    """The built-in galton_board scene at its defaults, to its end time 1.5 s (~15 s, 16 000
+    steps) without running away: when the blending's share followed each step's Δt
+    instead of its bound it ran away at t = 1.18 s. It gains energy (open, README
+    Limitations: against the 5 m/s of a free fall from the reservoir, the fastest spray
+    particle reached 19.7 m/s over these 0.1 s samples, 14.9 m/s over the CLI's 30 fps
+    frames; the splash is chaotic, so the bound is loose: the runaway reached 4.7e7 m/s)."""
+    sim = mlsrk.scenes.load("galton_board").build(threads=1)
+    worst = 0.0
+    for k in range(1, 16):
+        sim.advance(0.1 * k)
+        worst = max(worst, float(np.linalg.norm(sim.velocities, axis=1).max()))
+    print(f"galton_board: {sim.steps} steps, max speed {worst:.2f} m/s")
+    assert np.isfinite(sim.positions).all() and worst < 30.0
