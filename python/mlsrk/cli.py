@@ -113,7 +113,7 @@ def _cmd_run(args) -> int:
     if comm is not None:
         print(f"mlsrk: {comm.Get_size()} MPI processes (mlsrk.distributed)")
     print(f"mlsrk: results    {os.path.abspath(files.results)}  (VTKHDF: ParaView and "
-          f"pyvista.read open it; `mlsrk info` describes it)")
+          f"pyvista.read open it, pip install 'mlsrk[viz]' for pyvista; `mlsrk info` describes it)")
     print(f"mlsrk: checkpoint {os.path.abspath(files.checkpoint)}  (`--resume` continues)")
     movie = args.movie or scene.output.get("movie", "gif")
     color = args.color or scene.output.get("color", "material")
