@@ -778,8 +778,11 @@ class Simulation:
                     writer = None
                     raise
             if progress and self.is_root:
+                import sys
                 from tqdm import tqdm
-                bar = tqdm(total=len(times), unit="frame", leave=True,
+                # Not a terminal (a log file): an update every 30 s, not a line per frame.
+                tty = hasattr(sys.stderr, "isatty") and sys.stderr.isatty()
+                bar = tqdm(total=len(times), unit="frame", leave=True, mininterval=0.1 if tty else 30.0,
                            desc=progress if isinstance(progress, str) else "mlsrk",
                            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} "
                                       "frames [{elapsed}<{remaining}{postfix}]")
