@@ -806,7 +806,7 @@ class Simulation:
                 if failed is not None:
                     raise failed
                 if bar is not None:
-                    bar.set_postfix_str(f"t={self.time:.3f}s, {self.steps - steps0} steps")
+                    bar.set_postfix_str(f"t={self.time:.3f}s, {self.steps - steps0} steps", refresh=False)
                     bar.update(1)
         except BaseException:
             if bar is not None:
