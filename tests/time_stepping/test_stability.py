@@ -179,17 +179,25 @@ def test_resting_column_stays_at_rest_for_20000_steps():
     assert r["max_speed_last_tenth"] < 1e-4 * r["speed_scale_sqrt_gH"]
 
 
-def test_galton_board_runs_to_its_end_time():
-    """The built-in galton_board scene at its defaults, to its end time 1.5 s (~15 s, 16 000
-    steps) without running away: when the blending's share followed each step's Δt
-    instead of its bound it ran away at t = 1.18 s. It gains energy (open, README
-    Limitations: against the 5 m/s of a free fall from the reservoir, the fastest spray
-    particle reached 19.7 m/s over these 0.1 s samples, 14.9 m/s over the CLI's 30 fps
-    frames; the splash is chaotic, so the bound is loose: the runaway reached 4.7e7 m/s)."""
+def test_galton_board_runs_to_its_end_time_and_loses_energy():
+    """The built-in galton_board scene (with its pair filter 0.3) to its end time 1.5 s
+    (~15 s, 13 000 steps). Measured: the fastest particle at 6.1 m/s (a free fall from
+    the reservoir: 5 m/s), the energy (kinetic + potential per unit mass) falling to 0.087
+    of the start as the water settles in the bins. Without the filter it gains energy
+    (15–20 m/s, back to 1.09 of the start by 1.5 s), and when the blending's share
+    followed each step's Δt instead of its bound it ran away at t = 1.18 s."""
     sim = mlsrk.scenes.load("galton_board").build(threads=1)
-    worst = 0.0
+
+    def energy():
+        u, y = np.asarray(sim.velocities), np.asarray(sim.positions)[:, 1]
+        return float(np.sum(0.5 * np.sum(u * u, axis=1) + 9.81 * y))
+
+    e0, worst, history = energy(), 0.0, []
     for k in range(1, 16):
         sim.advance(0.1 * k)
         worst = max(worst, float(np.linalg.norm(sim.velocities, axis=1).max()))
-    print(f"galton_board: {sim.steps} steps, max speed {worst:.2f} m/s")
-    assert np.isfinite(sim.positions).all() and worst < 30.0
+        history.append(energy() / e0)
+    print(f"galton_board: {sim.steps} steps, max speed {worst:.2f} m/s, energy / start "
+          f"{', '.join(f'{e:.3f}' for e in history)}")
+    assert np.isfinite(sim.positions).all() and worst < 7.5
+    assert history[-1] < 0.11 and all(b <= a * 1.02 for a, b in zip(history, history[1:]))
