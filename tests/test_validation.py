@@ -70,6 +70,14 @@ def test_poiseuille_series_solution():
     assert abs(steady - 0.01 * 0.1 ** 2 / (8e-3)) < 1e-12
 
 
+@pytest.mark.parametrize("kwargs,name", [({"rows": 2}, "rows"), ({"rows": 10.5}, "rows"),
+                                         ({"viscosity": -1.0}, "viscosity"), ({"t_end": float("nan")}, "t_end"),
+                                         ({"force": 0.0}, "force"), ({"output_interval": 0.0}, "output_interval")])
+def test_poiseuille_rejects_bad_input_by_name(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        poiseuille(**{"rows": 10, **kwargs})
+
+
 def test_oscillating_plate_period_converges_toward_the_plane_strain_value():
     """3 and 5 particles through the thickness, 2.3 periods each (~13 s together).
     Measured: T = 0.2828 s (n = 3) and 0.2681 s (n = 5); 7 and 9 give 0.2635 s, and the

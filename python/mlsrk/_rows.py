@@ -82,21 +82,18 @@ class RowLayout:
 
     def write_packed(self, solver, packed: np.ndarray) -> None:
         """Makes the solver hold exactly the packed rows (one strided copy per field)."""
+        if solver.size != len(packed):
+            solver.resize_particles(len(packed))
+        self.write_rows(solver, 0, packed)
+
+    def write_rows(self, solver, start: int, packed: np.ndarray) -> None:
+        """Overwrites the solver's rows [start, start + len(packed)) with the packed rows
+        (the particle count and the other rows unchanged; one strided copy per field)."""
         n = len(packed)
-        if solver.size != n:
-            solver.resize_particles(n)
         for name in self.names:
             sl = self.slices[name]
             # (the matrix views are column-major per particle: assign in their own shape,
             # a reshape of such a view would be a copy)
-            getattr(solver, name)[...] = packed[:, sl].reshape((n,) + self.shapes[name])
-
-    def write_rows(self, solver, start: int, packed: np.ndarray) -> None:
-        """Overwrites the solver's rows [start, start + len(packed)) with the packed rows
-        (the particle count and the other rows unchanged)."""
-        n = len(packed)
-        for name in self.names:
-            sl = self.slices[name]
             getattr(solver, name)[start:start + n] = packed[:, sl].reshape((n,) + self.shapes[name])
 
     @staticmethod

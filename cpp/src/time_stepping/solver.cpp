@@ -741,7 +741,7 @@ Vec<Dim> Solver<Dim>::constrain(Index i, Vec<Dim> v) const {
   // error against 1.6 %; benchmarks/poiseuille.py).
   const double contact = params_.contact_distance * params_.spacing;
   const Vec<Dim>& x = p_.x[i];
-  const bool pin = materials_[p_.material[i]].kind != MaterialKind::Fluid;
+  const bool pin = pinnable(i);
   Vec<Dim> n;
   for (const auto& c : colliders_)
     if (c.distance(x, n) < contact) v = c.apply(v, n, pin);
@@ -750,8 +750,13 @@ Vec<Dim> Solver<Dim>::constrain(Index i, Vec<Dim> v) const {
 }
 
 template <int Dim>
+bool Solver<Dim>::pinnable(Index i) const {
+  return materials_[p_.material[i]].kind != MaterialKind::Fluid;
+}
+
+template <int Dim>
 bool Solver<Dim>::sticks(Index i) const {
-  if (materials_[p_.material[i]].kind == MaterialKind::Fluid) return false;  // see constrain
+  if (!pinnable(i)) return false;
   const double contact = params_.contact_distance * params_.spacing;
   const Vec<Dim>& x = p_.x[i];
   Vec<Dim> n;

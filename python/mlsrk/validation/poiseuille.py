@@ -22,7 +22,7 @@ import time
 
 import numpy as np
 
-from .. import Box, Fluid, Simulation
+from .. import Box, Fluid, Simulation, _validate
 
 
 def poiseuille_velocity(y: np.ndarray, t: float, gap: float, nu: float, force: float,
@@ -48,9 +48,14 @@ def poiseuille(rows: int = 20, t_end: float = 5.0, *, gap: float = 0.1, density:
     histories (t, l2, centre speed / exact), the final errors (l2, linf, centre, zigzag,
     first row), the final per-row profile, particles, steps and wall seconds; error is l2
     at t_end."""
-    if int(rows) < 4:
-        raise ValueError(f"rows must be >= 4, got {rows!r}")
-    rows = int(rows)
+    rows = _validate.integer("rows", rows, lo=4)
+    t_end = _validate.positive("t_end", t_end)
+    gap = _validate.positive("gap", gap)
+    density = _validate.positive("density", density)
+    viscosity = _validate.positive("viscosity", viscosity)
+    force = _validate.positive("force", force)
+    sound_speed = _validate.positive("sound_speed", sound_speed)
+    output_interval = _validate.positive("output_interval", output_interval)
     dx = gap / rows
     length = dx * max(8, rows // 2)  # the periodic axis must span 6 kernel radii
     nu = viscosity / density
@@ -89,12 +94,11 @@ def poiseuille(rows: int = 20, t_end: float = 5.0, *, gap: float = 0.1, density:
     wall = time.perf_counter()
     for k in range(n_out):
         sim.advance(t_end * (k + 1) / n_out)
-        got = errors()
+        final = errors()
         hist["t"].append(sim.time)
-        hist["l2"].append(got["l2"])
-        hist["centre"].append(got["centre"])
+        hist["l2"].append(final["l2"])
+        hist["centre"].append(final["centre"])
     wall = time.perf_counter() - wall
-    final = errors()
     return {"rows": rows, "particles": sim.num_particles, "steps": int(sim.steps),
             "wall_seconds": wall, "u_max": u_max, "history": hist,
             "l2": final["l2"], "linf": final["linf"], "centre": final["centre"],

@@ -184,12 +184,12 @@ class Solver {
   double take_step(double dt, double bound);  // step(dt), recording the bound it was under
   // The wave bound cfl Δx / (c_max + |u|_max) of the current state (stable_dt's explicit
   // acoustic/elastic bound, |u|_max over every piece): the blending's share per step is
-  // scaled by Δt over it (advection_pass).
+  // scaled by the step's bound over it (advection_pass).
   double wave_step() const;
-  double max_speed() const;
+  double max_speed() const;  // max |u| over the particles (every piece's, in a distributed run)
   // The correction to sticky image g's stress (of particle src): its viscous shear
   // continued linearly through the wall (stress_pass; docs/design.md §6).
-  Mat<Dim> sticky_shear_extrapolation(Index g, Index src) const;  // max |u| over the particles (every piece's, in a distributed run)
+  Mat<Dim> sticky_shear_extrapolation(Index g, Index src) const;
   // Throws DivergenceError naming the step and up to 10 particles for which bad(i) holds
   // ("<what> diverged at step …: k particle(s) with <state>, ids … . <advice>").
   template <class Bad>
@@ -200,6 +200,7 @@ class Solver {
   // is the sticky image's (wall_ghosts.hpp), so for fluids they only separate (docs/design.md §6).
   Vec<Dim> constrain(Index i, Vec<Dim> v) const;
   bool sticks(Index i) const;  // particle i is pinned by a sticky obstacle (constrain)
+  bool pinnable(Index i) const;  // sticky obstacles pin particle i: not a fluid (constrain)
   // Index of the nearest obstacle within `range` of x (colliders, then the domain's wall
   // faces, 2 per axis) and its normal; −1 if none.
   int nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal, double& distance) const;
