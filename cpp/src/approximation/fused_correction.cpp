@@ -1,6 +1,7 @@
 #include "mlsrk/approximation/fused_correction.hpp"
 #include "mlsrk/core/parallel.hpp"
 
+#include <algorithm>
 #include <vector>
 
 namespace mlsrk {
@@ -9,15 +10,16 @@ namespace {
 
 // One row's pairs, struct of arrays, padded with zero-weight entries to a multiple of
 // kLanes: h[0] = 1 and h[1 + k] = r_k = (x_j − x_q)_k / a (the linear basis), w = Φ V,
-// gw[k] = ∂_kΦ V, d = x_j − x_q, g = ∇N before the linear-gradient correction.
+// gw[k] = ∂_kΦ V, d = x_j − x_q, g = ∇N before the linear-gradient correction, phi = Φ.
 template <int Dim>
 struct RowBuffer {
-  std::vector<double> h[Dim + 1], w, gw[Dim], d[Dim], g[Dim];
+  std::vector<double> h[Dim + 1], w, gw[Dim], d[Dim], g[Dim], phi;
   void reserve(int n) {
     if (static_cast<int>(w.size()) >= n) return;
     const size_t m = static_cast<size_t>(2 * n);
     for (auto& v : h) v.resize(m);
     w.resize(m);
+    phi.resize(m);
     for (int k = 0; k < Dim; ++k) {
       gw[k].resize(m);
       d[k].resize(m);
@@ -66,6 +68,7 @@ inline void moment_sums(const RowBuffer<Dim>& buf, int padded, double* msum, dou
 template <int Dim>
 inline void kernel_rows(RowBuffer<Dim>& buf, int padded, double inv_a) {
   double* __restrict w = buf.w.data();
+  double* __restrict phis = buf.phi.data();
   for (int e = 0; e < padded; ++e) buf.h[0][e] = 1.0;
   double* b[Dim];
   double* db[Dim];
@@ -96,6 +99,7 @@ inline void kernel_rows(RowBuffer<Dim>& buf, int padded, double inv_a) {
         if (l != k) g[k] *= bl[l];
     }
     const double V = w[e];
+    phis[e] = phi;
     w[e] = phi * V;
     for (int k = 0; k < Dim; ++k) b[k][e] = g[k] * V;  // gw[k]
   }
@@ -116,6 +120,7 @@ void correct_and_tabulate(const CorrectionParams& p, const PeriodicBox<Dim>& box
   table.N.resize(static_cast<size_t>(nnz));
   table.G.resize(static_cast<size_t>(nnz));
   table.mirror.resize(static_cast<size_t>(nnz));
+  if (table.keep_kernel) table.phi.resize(static_cast<size_t>(nnz));
   const double inv_a = 1.0 / p.a;
 #pragma omp parallel if (parallel_rows(rows))
   {
@@ -140,6 +145,7 @@ void correct_and_tabulate(const CorrectionParams& p, const PeriodicBox<Dim>& box
         buf.w[e] = 0.0;
       }
       kernel_rows<Dim>(buf, padded, inv_a);
+      if (table.keep_kernel) std::copy(buf.phi.begin(), buf.phi.begin() + len, table.phi.begin() + begin);
       // 2. Moment sums Σ h hᵀ Φ V and Σ h hᵀ ∂_kΦ V (correct_at), then b and ∂b.
       double msum[P], gsum[Dim][P];
       moment_sums<Dim>(buf, padded, msum, gsum);

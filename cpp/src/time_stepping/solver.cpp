@@ -555,6 +555,7 @@ template <int Dim>
 void Solver<Dim>::correction_pass() {
   PassTimer timer(timings_[kCorrection]);
   // b, ∂b and the pair table in one pass over the pairs (fused_correction.hpp).
+  pairs_.keep_kernel = params_.filter > 0.0;
   correct_and_tabulate<Dim>(correction_params_, domain_, wx_.data(), wV_.data(), rows_, neighbors_,
                             params_.conservative, cache_, pairs_);
 }
@@ -1035,20 +1036,25 @@ void Solver<Dim>::filter_pass(double dt) {
   if (!(params_.filter > 0.0)) return;
   const Index n = p_.size();
   const double a = correction_params_.a, inv_a = 1.0 / a;
+  // Φ_ij comes from the pair table (correct_and_tabulate keeps it while the filter is on):
+  // positions have not moved since the correction pass. Per particle: the rate's sound
+  // speed and, S_i = Σ_{j≠i} Φ_ij over real particles: the pair weights
+  // w_ij = 2Φ_ij/(S_i + S_j) are symmetric and sum to about 1 per particle, so the
+  // relaxation is stable for any rate.
+  const std::vector<double>& phi = pairs_.phi;
   std::vector<double> c(materials_.size());
   for (size_t k = 0; k < materials_.size(); ++k) c[k] = materials_[k].sound_speed();
-  // S_i = Σ_{j≠i} Φ_ij over real particles: the pair weights w_ij = 2Φ_ij/(S_i + S_j) are
-  // symmetric and sum to about 1 per particle, so the relaxation is stable for any rate.
   kernel_sum_.resize(static_cast<size_t>(n));
+  filter_c_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static) if (parallel_rows(n))
   for (Index i = 0; i < n; ++i) {
     double sum = 0.0;
     for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
       const Index j = neighbors_.indices[s];
-      if (j >= n || j == i) continue;
-      sum += kernel_value<Dim>(Vec<Dim>(domain_.displacement(p_.x[i], wx_[j]) * inv_a));
+      if (j < n && j != i) sum += phi[s];
     }
     kernel_sum_[i] = sum;
+    filter_c_[i] = c[p_.material[i]];
   }
   filtered_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static) if (parallel_rows(n))
@@ -1056,25 +1062,25 @@ void Solver<Dim>::filter_pass(double dt) {
     filtered_[i] = p_.u[i];
     if (p_.kinematic[i]) continue;
     Vec<Dim> impulse = Vec<Dim>::Zero();
-    const double ci = c[p_.material[i]];
+    const double ci = filter_c_[i], mi = p_.m[i], Si = kernel_sum_[i];
+    const Vec<Dim> ui = p_.u[i];
+    const Mat<Dim> Li = p_.L[i];
     for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
       const Index j = neighbors_.indices[s];
-      if (j >= n || j == i || p_.kinematic[j]) continue;
+      if (j >= n || j == i || phi[s] == 0.0 || p_.kinematic[j]) continue;
       // Every factor below is symmetric in (i, j) or flips sign exactly, so the impulse
       // j receives is exactly minus this one: Σ m u is kept to round-off, and the
       // impulse is central (along x_j − x_i), so Σ x × m u is kept too.
       const Vec<Dim> d = domain_.displacement(p_.x[i], p_.x[j]);  // x_j − x_i
       const double r2 = d.squaredNorm();
       if (!(r2 > 1e-18 * a * a)) continue;  // coincident: no direction
-      const double phi = kernel_value<Dim>(Vec<Dim>(d * inv_a));
-      if (phi == 0.0) continue;
-      const Vec<Dim> du = (p_.u[j] - p_.u[i]) - 0.5 * ((p_.L[i] + p_.L[j]) * d);
-      const double rate = std::min(1.0, params_.filter * std::max(ci, c[p_.material[j]]) * dt * inv_a);
-      const double w = 2.0 * phi / (kernel_sum_[i] + kernel_sum_[j]);
-      const double mu = p_.m[i] * p_.m[j] / (p_.m[i] + p_.m[j]);
+      const Vec<Dim> du = (p_.u[j] - ui) - 0.5 * ((Li + p_.L[j]) * d);
+      const double rate = std::min(1.0, params_.filter * std::max(ci, filter_c_[j]) * dt * inv_a);
+      const double w = 2.0 * phi[s] / (Si + kernel_sum_[j]);
+      const double mu = mi * p_.m[j] / (mi + p_.m[j]);
       impulse += (rate * w * mu * du.dot(d) / r2) * d;
     }
-    filtered_[i] = p_.u[i] + impulse / p_.m[i];
+    filtered_[i] = ui + impulse / mi;
   }
 #pragma omp parallel for schedule(static) if (parallel_items(n))
   for (Index i = 0; i < n; ++i) p_.u[i] = filtered_[i];

@@ -254,7 +254,7 @@ class Solver {
   std::vector<int> contact_id_;
   std::vector<double> contact_gap_;  // the distance to that obstacle
   std::vector<Vec<Dim>> contact_normal_, contact_impulse_, ghost_push_;
-  std::vector<double> lumped_, pressure_, kernel_sum_, wpair_;  // wpair_: the pair pressure per work row
+  std::vector<double> lumped_, pressure_, kernel_sum_, filter_c_, wpair_;  // wpair_: the pair pressure per work row
   std::vector<Vec<Dim>> filtered_, blend_, drift_, wall_blend_;
   std::vector<Vec<Dim>> wall_pull_;  // Σ over wall ghosts and kinematic g of N_g(x_i) (u_g − u_i)
   std::vector<Index> component_;  // connected component of each particle (conservative scheme)
