@@ -1074,11 +1074,18 @@ void Solver<Dim>::filter_pass(double dt) {
       const Vec<Dim> d = domain_.displacement(p_.x[i], p_.x[j]);  // x_j − x_i
       const double r2 = d.squaredNorm();
       if (!(r2 > 1e-18 * a * a)) continue;  // coincident: no direction
-      const Vec<Dim> du = (p_.u[j] - ui) - 0.5 * ((Li + p_.L[j]) * d);
+      // Relax the normal relative velocity x = (u_j − u_i)·d toward what the linear field
+      // gives, y = (½(L_i + L_j) d)·d, with the target clamped between 0 and x: a pair's
+      // normal approach or separation speed only ever shrinks, so the filter cannot feed
+      // energy into a pair (unclamped, a fluid at cfl 0.8 gained 71 % of its energy:
+      // design.md §3).
+      const double x = (p_.u[j] - ui).dot(d);
+      const double y = std::clamp((0.5 * ((Li + p_.L[j]) * d)).dot(d), std::min(0.0, x),
+                                  std::max(0.0, x));
       const double rate = std::min(1.0, params_.filter * std::max(ci, filter_c_[j]) * dt * inv_a);
       const double w = 2.0 * phi[s] / (Si + kernel_sum_[j]);
       const double mu = mi * p_.m[j] / (mi + p_.m[j]);
-      impulse += (rate * w * mu * du.dot(d) / r2) * d;
+      impulse += (rate * w * mu * (x - y) / r2) * d;
     }
     filtered_[i] = ui + impulse / mi;
   }
