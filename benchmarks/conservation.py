@@ -26,9 +26,10 @@ def commit():
         return "unknown"
 
 
-def tumbling_body(dim, steps, formulation="updated", **kw):
-    """Returns (|ΔΣmu| / Σm|u|, |ΔL| / |L0|, sim); formulation as in Simulation.add."""
-    rubber = mlsrk.NeoHookean(density=1000.0, youngs_modulus=1e5, poisson_ratio=0.3)
+def tumbling_body(dim, steps, formulation="updated", material=None, **kw):
+    """Returns (|ΔΣmu| / Σm|u|, |ΔL| / |L0|, sim); formulation as in Simulation.add;
+    material: rubber (NeoHookean) unless given (the pair filter acts on flowing ones)."""
+    rubber = material or mlsrk.NeoHookean(density=1000.0, youngs_modulus=1e5, poisson_ratio=0.3)
     sim = mlsrk.Simulation(dim=dim, spacing=0.01, gravity=[0.0] * dim, walls=None, threads=1, **kw)
     sim.add(mlsrk.Box((0.0,) * dim, (0.1,) + (0.06,) * (dim - 1)), rubber, jitter=0.2, seed=3,
             formulation=formulation)

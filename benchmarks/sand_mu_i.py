@@ -58,13 +58,15 @@ def bagnold(z, h, case=CASE):
 
 
 def inclined_layer(dx, *, until=3.0, blending=1.0, mu_i=True, threads=1, case=CASE, log=None,
-                   depths=None):
+                   depths=None, **options):
     """Runs the layer from rest; returns (times, mean velocities, simulation); with
-    `depths` set to a list, appends the layer depth (top particle + dx/2) at each time."""
+    `depths` set to a list, appends the layer depth (top particle + dx/2) at each time;
+    further options go to mlsrk.Simulation."""
     th = np.radians(case["theta"])
     sim = mlsrk.Simulation(dim=2, spacing=dx, domain=((0, 0), (case["length"], 0.5)),
                            periodic=(True, False), gravity=(G * np.sin(th), -G * np.cos(th)),
-                           walls="sticky", blending=blending, threads=threads)
+                           walls="sticky", blending=blending, threads=threads,
+                           **options)
     extra = dict(dynamic_friction_angle=case["phi2"], grain_diameter=case["d"],
                  inertial_number_i0=case["i0"]) if mu_i else {}
     sim.add(mlsrk.Box((0, 0), (case["length"], case["h"])),
@@ -96,16 +98,18 @@ def main(argv=None) -> int:
     ap.add_argument("--until", type=float, default=6.0)
     ap.add_argument("--compare-at", type=float, default=3.0,
                     help="time of the comparison with Bagnold (s)")
-    ap.add_argument("--blendings", type=float, nargs="+", default=[1.0, 0.995, 0.98])
+    ap.add_argument("--blendings", type=float, nargs="+", default=[1.0, 0.98])
+    ap.add_argument("--filters", type=float, nargs="+", default=[0.3, 0.0],
+                    help="pair velocity filter rates (0.3: the default)")
     ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args(argv)
     base = {"dim": 2, "threads": args.threads, "commit": commit(), "case_parameters": CASE}
     records, curves = [], {}
     for dx in args.spacings:
-        for blending in args.blendings:
+        for blending, rate in [(b, f) for f in args.filters for b in args.blendings]:
             t0 = time.perf_counter()
             _, _, sim = inclined_layer(dx, until=args.compare_at, blending=blending,
-                                       threads=args.threads, log=print)
+                                       threads=args.threads, log=print, filter=rate)
             h, z, u = profile(sim, dx)
             ub = bagnold(z, h)
             upper = z > 0.25 * h
@@ -115,12 +119,12 @@ def main(argv=None) -> int:
             # watching the layer's depth: it stays put in steady flow.
             depths = []
             ts, means, _ = inclined_layer(dx, until=args.until, blending=blending,
-                                          threads=args.threads, depths=depths)
+                                          threads=args.threads, depths=depths, filter=rate)
             depths = np.array(depths)
             broken = np.flatnonzero(np.abs(depths / CASE["h"] - 1.0) > 0.03)
             rec = dict(base, case="sand_mu_i_bagnold", particles=sim.num_particles,
                        steps=sim.steps, wall_seconds=time.perf_counter() - t0, spacing=dx,
-                       blending=blending, compare_at=args.compare_at, times=ts.tolist(),
+                       blending=blending, filter=rate, compare_at=args.compare_at, times=ts.tolist(),
                        mean_velocity=means.tolist(), depth_series=depths.tolist(),
                        bagnold_mean=mean_ref, depth=h, z=z.tolist(), u=u.tolist(),
                        u_bagnold=ub.tolist(), mean_at_compare=mean_at,
@@ -131,7 +135,7 @@ def main(argv=None) -> int:
             print({k: v for k, v in rec.items() if k not in ("times", "mean_velocity", "z", "u", "u_bagnold", "depth_series")},
                   flush=True)
             records.append(rec)
-            curves[(dx, blending)] = (ts, means, z, u, h)
+            curves[(dx, blending, rate)] = (ts, means, z, u, h)
     dx = args.spacings[0]
     t0 = time.perf_counter()
     ts, means, sim = inclined_layer(dx, until=args.compare_at, mu_i=False, threads=args.threads)
@@ -150,10 +154,11 @@ def main(argv=None) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.5, 3.6))
-    for (dx, bl), (ts, means, z, u, h) in curves.items():
+    for (dx, bl, rate), (ts, means, z, u, h) in curves.items():
         style = {1.0: "-", 0.98: "--"}.get(bl, ":")
-        ax1.plot(ts, means, style, label=f"dx = {dx:g}, blending {bl:g}")
-        ax2.plot(u, z, "o" + style, ms=3, label=f"dx = {dx:g}, blending {bl:g}")
+        label = f"dx = {dx:g}, blending {bl:g}, filter {rate:g}"
+        ax1.plot(ts, means, style, label=label)
+        ax2.plot(u, z, "o" + style, ms=3, label=label)
     mean_ref = 0.6 * float(bagnold(CASE["h"], CASE["h"]))
     ax1.axhline(mean_ref, color="k", lw=0.8, label="Bagnold ū")
     ax1.set_xlabel("t (s)")

@@ -271,42 +271,59 @@ def test_mu_i_return_lands_on_the_rate_dependent_cone(dim):
 
 
 def test_mu_i_layer_reaches_bagnold_flow():
-    """Quick version of benchmarks/sand_mu_i.py (dx = 0.01, 3 s). A layer with μ(I)
-    (φ = 20°, φ_2 = 33°, I0 = 0.279, d = 1 cm) flowing from rest down a rough 26° slope
+    """Quick version of benchmarks/sand_mu_i.py (dx = 0.01, 5 s, the defaults). A layer with
+    μ(I) (φ = 20°, φ_2 = 33°, I0 = 0.279, d = 1 cm) flowing from rest down a rough 26° slope
     reaches Bagnold's steady flow (GDR MiDi 2004): mean velocity within 10 % of
-    (3/5)·(2/3)(I_θ/d)√(g cos θ) h^{3/2} (0.577 m/s for the final depth h = 0.0803 m;
-    measured 6.4 % below with blending = 1, 4.9 % at dx = 0.005 in the benchmark; 30 % and
-    21 % below with the default blending 0.98, whose smoothing is a numerical viscosity),
-    and the profile in the upper three quarters within 15 % (measured 10 %). At 3 s, before
-    the breakdown of test_mu_i_layer_stays_steady_without_blending (~3.5 s). Control: without μ(I) the same layer keeps accelerating at
+    (3/5)·(2/3)(I_θ/d)√(g cos θ) h^{3/2} (0.573 m/s for the depth h = 0.0799 m; measured
+    8.0 % below, steady: the last second adds 0.5 %; without the pair filter it was 9.4 %
+    above at 5 s and still accelerating), the profile in the upper three quarters within
+    7 % (measured 4.3 %), the depth steady within 3 % (measured 0.0799 m throughout).
+    Control: without μ(I) the same layer keeps accelerating at
     g (sin θ − tan φ cos θ) = 1.09 m/s² (measured 1.94 m/s at 2 s; asserted > 1.5)."""
     sys.path.insert(0, os.path.join(HERE, "..", "..", "benchmarks"))
-    from sand_mu_i import bagnold, inclined_layer, profile
-    dx = 0.01
-    ts, means, sim = inclined_layer(dx, until=3.0, blending=1.0)
+    from sand_mu_i import CASE, bagnold, inclined_layer, profile
+    dx, depths = 0.01, []
+    ts, means, sim = inclined_layer(dx, until=5.0, blending=0.98, depths=depths)
+    assert sim.params.filter == 0.3 and sim.params.blending == 0.98  # the defaults
     h, z, u = profile(sim, dx)
     ub = bagnold(z, h)
     upper = z > 0.25 * h
     ref = 0.6 * float(bagnold(h, h))
-    print(f"mean {means[-1]:.3f} vs Bagnold {ref:.3f}; profile {np.round(u, 3)} vs {np.round(ub, 3)}")
+    print(f"mean {np.round(means, 3)} vs Bagnold {ref:.3f}; profile {np.round(u, 3)} vs "
+          f"{np.round(ub, 3)}; depths {np.round(depths, 4)}")
     assert abs(means[-1] / ref - 1.0) < 0.10
-    assert np.max(np.abs(u[upper] / ub[upper] - 1.0)) < 0.15
+    assert np.max(np.abs(u[upper] / ub[upper] - 1.0)) < 0.07
     assert np.all(np.diff(means) > -1e-3)  # from rest up to the steady state, no overshoot
+    assert means[-1] < 1.02 * means[-5]  # steady: the last second adds < 2 %
+    assert np.all(np.abs(np.array(depths) / CASE["h"] - 1.0) < 0.03)
     _, free, _ = inclined_layer(dx, until=2.0, blending=1.0, mu_i=False)
     assert free[-1] > 1.5 and free[-1] > 2.0 * means[-1]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known bug: a sheared sand layer without velocity blending does not stay steady. With "
-    "blending = 1 the μ(I) layer of test_mu_i_layer_reaches_bagnold_flow follows Bagnold "
-    "to ~3.5 s, then its particles pair up, the layer compacts (depth 0.080 -> 0.040 m at "
-    "dx = 0.005) and its speed runs away (benchmarks/sand_mu_i.py breakdown_time); the "
-    "default blending 0.98 keeps it steady but 20-30 % slow"))
 def test_mu_i_layer_stays_steady_without_blending():
+    """With blending = 1 and the default pair filter the layer stays steady to 5 s (depth
+    0.0799 m throughout; mean 12.8 % below Bagnold, the filter's damping of the curved
+    profile), where without the filter its particles pair up after ~3.5 s
+    (test_mu_i_layer_breaks_down_without_blending_and_filter)."""
     sys.path.insert(0, os.path.join(HERE, "..", "..", "benchmarks"))
     from sand_mu_i import CASE, inclined_layer
     depths = []
     _, means, _ = inclined_layer(0.01, until=5.0, blending=1.0, depths=depths)
+    print(f"means {np.round(means, 3)}, depths {np.round(depths, 4)}")
+    assert np.all(np.abs(np.array(depths) / CASE["h"] - 1.0) < 0.03)
+    assert np.all(np.diff(means) > -1e-3) and means[-1] < 1.1 * means[len(means) // 2]
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "known bug: a sheared sand layer with neither velocity blending nor the pair filter "
+    "does not stay steady: the μ(I) layer follows Bagnold to ~3.5 s, then its particles "
+    "pair up, the layer compacts (depth 0.080 -> 0.040 m at dx = 0.005) and its speed runs "
+    "away (benchmarks/sand_mu_i.py breakdown_time)"))
+def test_mu_i_layer_breaks_down_without_blending_and_filter():
+    sys.path.insert(0, os.path.join(HERE, "..", "..", "benchmarks"))
+    from sand_mu_i import CASE, inclined_layer
+    depths = []
+    _, means, _ = inclined_layer(0.01, until=5.0, blending=1.0, depths=depths, filter=0.0)
     print(f"means {np.round(means, 3)}, depths {np.round(depths, 4)}")
     assert np.all(np.abs(np.array(depths) / CASE["h"] - 1.0) < 0.03)
     assert np.all(np.diff(means) > -1e-3) and means[-1] < 1.1 * means[len(means) // 2]

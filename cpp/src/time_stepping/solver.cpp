@@ -1043,7 +1043,11 @@ void Solver<Dim>::filter_pass(double dt) {
   // relaxation is stable for any rate.
   const std::vector<double>& phi = pairs_.phi;
   std::vector<double> c(materials_.size());
-  for (size_t k = 0; k < materials_.size(); ++k) c[k] = materials_[k].sound_speed();
+  // Only materials that flow are filtered (c = 0 marks the others): an elastic solid's
+  // own stress holds its particles, and filtering its pairs where water hits it drove the
+  // default scene's rubber block to det F 0.27 and 25 m/s (design.md §3).
+  for (size_t k = 0; k < materials_.size(); ++k)
+    c[k] = materials_[k].flows() ? materials_[k].sound_speed() : 0.0;
   kernel_sum_.resize(static_cast<size_t>(n));
   filter_c_.resize(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static) if (parallel_rows(n))
@@ -1068,6 +1072,7 @@ void Solver<Dim>::filter_pass(double dt) {
     for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
       const Index j = neighbors_.indices[s];
       if (j >= n || j == i || phi[s] == 0.0 || p_.kinematic[j]) continue;
+      if (ci == 0.0 || filter_c_[j] == 0.0) continue;  // a pair with an elastic solid
       // Every factor below is symmetric in (i, j) or flips sign exactly, so the impulse
       // j receives is exactly minus this one: Σ m u is kept to round-off, and the
       // impulse is central (along x_j − x_i), so Σ x × m u is kept too.

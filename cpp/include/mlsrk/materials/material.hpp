@@ -80,6 +80,8 @@ struct MaterialParams {
 
   bool viscous() const { return viscosity > 0.0 || bulk_viscosity > 0.0; }
   bool plastic() const { return is_plastic(kind); }
+  // Fluids and the plastic models flow; an elastic solid (NeoHookean) keeps its shape.
+  bool flows() const { return kind != MaterialKind::NeoHookean; }
   // Speed of longitudinal waves at rest, for the CFL limit.
   double sound_speed() const {
     double stiffness = kind == MaterialKind::Fluid ? bulk_modulus : lambda + 2.0 * mu;

@@ -25,7 +25,7 @@ struct SolverParams {
   double guard = 1e-3;
   bool conservative = true;
   double blending = 0.98;
-  double filter = 0.0;
+  double filter = 0.3;
   bool number_density = true;  // the table's fluid_pressure: "galerkin" (false) or "number_density"
   double cfl = 0.4;
   double dt_max = 1e-2;
@@ -102,8 +102,11 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
        "(benchmarks/sand_mu_i.py; docs/design.md §3)"},
       {"filter", &SolverParams::filter, 0.0, 10.0, false, false, "1",
        "pair velocity filter rate (0: off): central impulses relax the part of neighbours' "
-       "relative velocity the linear field does not reproduce, at the rate filter · c/a; "
-       "conserves both momenta (hourglass damping, Ganzenmüller 2015; docs/design.md §3)"},
+       "normal relative velocity the linear field does not reproduce, at the rate filter · c/a, "
+       "between particles of materials that flow (fluids, snow, sand, clay; not NeoHookean); "
+       "conserves both momenta and never adds energy to a pair (hourglass damping, "
+       "Ganzenmüller 2015). 0.3 halves to quarters the lone splash particles and keeps a "
+       "sheared μ(I) sand layer steady (docs/design.md §3)"},
       {"fluid_pressure", &SolverParams::number_density, 0.0, 1.0, false, false, "",
        "\"number_density\" (the default: J blends the rate form J̇ = J tr L with the "
        "configuration's V_i = C/Σ_j W_ij and a share 0.2 of the pressure acts through central "
