@@ -13,14 +13,13 @@ Case: φ = 20°, φ_2 = 33°, I0 = 0.279, θ = 26°, h = 0.08 m, d = 0.01 m (u(h
 mean still creeps up by ~1 % per 0.25 s there), and the profile's largest deviation over
 the upper three quarters of the layer. Then the same run continues to 6 s (--until) to
 see whether the flow stays steady: breakdown_time is the first time the layer's depth is
-3 % off h. Run for blending = 1 (no PIC smoothing), 0.995 and the default 0.98, whose
-velocity smoothing acts as a numerical viscosity of order (1 − α) a²/Δt and slows the
-flow. Measured (run at commit b2fd1b8, JSON in out/): at 3 s the mean is
-−6.4 / −15.4 / −29.9 % off (blending 1 / 0.995 / 0.98) at dx = 0.01 and −4.9 / −10.0 /
-−20.7 % at dx = 0.005. Blending 1 breaks down at 4.0 s at both resolutions: the particles
-pair up, the layer compacts (depth 0.034 m at 6 s, dx = 0.005) and its speed runs away,
-the same pairing as in sand_repose.py's piles; 0.995 breaks at 4.75 / 6.0 s; 0.98 stays
-steady to 6 s (−27.7 / −19.5 % then). Without
+3 % off h. Run for blending = 1 (no PIC smoothing) and the default 0.98, each with the
+default pair filter 0.3 and without it (--filters). Measured (benchmarks/RESULTS.md,
+"μ(I) flow against Bagnold"): at the defaults the layer is steady from 5 s, 7.7 % below
+Bagnold at dx = 0.01 and on it at dx = 0.005 at 6 s; without the filter it keeps
+accelerating past Bagnold at 0.98 (+12.7 / +8.0 % at 6 s) and breaks down at 4.25 s at
+blending 1 (the particles pair up, the layer compacts and its speed runs away, the same
+pairing as in sand_repose.py's piles). Without
 μ(I) (rate-independent φ) the same layer accelerates without bound at
 g (sin θ − tan φ cos θ) = 1.09 m/s², reported as the control.
 

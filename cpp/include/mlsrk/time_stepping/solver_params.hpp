@@ -98,8 +98,8 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
       {"blending", &SolverParams::blending, 0.0, 1.0, false, false, "1",
        "α_b: u ← α_b u + (1 − α_b) u^h each step at the explicit wave bound, a share in proportion "
        "to Δt in shorter steps (1: no blending; lower damps noise). With the "
-       "conservative scheme a μ(I) sand layer runs within 3.2 % of Bagnold's mean speed at 0.98 "
-       "(benchmarks/sand_mu_i.py; docs/design.md §3)"},
+       "conservative scheme and the pair filter a μ(I) sand layer is steady 7.7 / 0.0 % below "
+       "Bagnold's mean speed at dx = 0.01 / 0.005 (benchmarks/sand_mu_i.py; docs/design.md §3)"},
       {"filter", &SolverParams::filter, 0.0, 10.0, false, false, "1",
        "pair velocity filter rate (0: off): central impulses relax the part of neighbours' "
        "normal relative velocity the linear field does not reproduce, at the rate filter · c/a, "
