@@ -124,12 +124,12 @@ def test_processes_give_the_single_process_answer(mpi, tmp_path_factory, scene, 
 # global, and the operator's halo rows are refreshed from their owners every iteration.
 # The elastic block matches to round-off. The dam break's implicit fluid amplifies
 # round-off itself, more with the pair filter (which relaxes toward the velocity gradient
-# the solve returns): on one process, positions scaled by 1 + 1e-15 end 2.5e-8 of the
-# extent (velocities 1.8e-7 of max |u|) away after the same 144 steps (9.6e-10 / 1.7e-8
-# with filter 0); over 2 / 3 processes: 7.1e-8 / 7.5e-8 and 5.2e-7 / 5.5e-7 (1.5e-9 /
+# the solve returns): on one process, positions scaled by 1 + 1e-15 end 4.6e-8 of the
+# extent (velocities 1.1e-6 of max |u|) away after the same 144 steps (9.6e-10 / 1.7e-8
+# with filter 0); over 2 / 3 processes: 4.6e-8 / 7.3e-9 and 1.1e-6 / 1.8e-7 (1.5e-9 /
 # 7.4e-10 and 2.6e-8 / 1.3e-8 with filter 0). Tolerances about 3× those.
 IMPLICIT_CASES = [
-    ("dam_break_2d", 1.0, 0.25, 2e-7, 1e-6),
+    ("dam_break_2d", 1.0, 0.25, 2e-7, 3e-6),
     ("elastic_block_drop", 1.0, 0.35, 1e-13, 1e-12),
 ]
 

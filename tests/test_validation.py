@@ -13,11 +13,11 @@ from mlsrk.validation.oscillating_plate import FE_PERIOD, plate_fe_period, thin_
 
 
 def test_taylor_green_follows_the_analytic_vortex():
-    """32² particles to t = 1 (~7 s). Measured at the defaults (α_b = 1, shifting β = 8,
-    γ = 7, no volume correction): L1 = 0.018, L∞ = 0.058 (of the analytic max speed
-    0.454), KE 4% above exp(2bt) (the discrete viscous term is ~2% weak at this
-    resolution; it converges at second order) and the KE decay rate 2% slow. Tolerances are
-    about twice those: L1 < 0.04, L∞ < 0.12, KE within 10%, rate within 5%. L∞ moves by
+    """32² particles to t = 1 (~2 s). Measured at the validation's defaults (α_b = 1,
+    shifting β = 8, γ = 7, no volume correction, the pair filter 0.3): L1 = 0.025,
+    L∞ = 0.075 (of the analytic max speed 0.454), KE 5 % below exp(2bt) and the KE decay
+    rate 3.7 % fast (filter 0, before the rate form's dead band: L1 0.031). Tolerances:
+    L1 < 0.04, L∞ < 0.12, KE within 10%, rate within 5%. L∞ moves by
     ~15% under round-off-level changes (the particle disorder is chaotic), hence the
     margin. Without shifting the run diverges at t ≈ 0.13, and the talk's α_b = 0.98
     damps the vortex to L1 = 0.12, so either would fail."""
@@ -58,6 +58,21 @@ def test_poiseuille_start_up_follows_the_series_solution_and_converges(blending)
         assert all(abs(got[rows]["centre"] - 1.0) < tol for rows, tol in ((10, 0.009), (20, 0.004), (40, 0.002)))
         assert all(got[rows]["zigzag"] < tol for rows, tol in ((10, 0.006), (20, 0.0015), (40, 0.0006)))
         assert l2[2] < 0.55 * l2[1] and l2[1] < 0.4 * l2[0]
+
+
+def test_plane_couette_flow_stays_linear():
+    """Quick version of benchmarks/couette.py: a 10-row layer (ν = 0.01 m²/s) between a
+    sticky floor and a sticky plate at U = 0.1 m/s, c = 10 m/s, from rest to 48 h²/ν. The
+    profile is U y/h: measured RMS 0.012 % of U over the rows, worst row 0.020 % (before the
+    rate form's dead band of number_density.hpp: 0.12 / 0.23 %, an odd–even zigzag that
+    kept growing)."""
+    import os
+    import sys
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benchmarks"))
+    from couette import run
+    r = run(10.0, {}, times=(48.0,))[-1]
+    print(f"Couette: RMS {100 * r['rms_error']:.4f} % of U, worst row {100 * r['worst_row_error']:.4f} %")
+    assert r["rms_error"] < 3e-4 and r["worst_row_error"] < 5e-4
 
 
 def test_poiseuille_series_solution():

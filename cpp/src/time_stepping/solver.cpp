@@ -451,8 +451,11 @@ void Solver<Dim>::volume_pass() {
     if (!mat.tension) Je = std::min(Je, 1.0);
     if (params_.number_density) {
       // F keeps the rate form's J, drawn toward the blend by kRateFormRelaxation per step
-      // (number_density.hpp).
-      double Js = J_state * std::pow(J / J_state, kRateFormRelaxation) / Jr;
+      // for the part of their log ratio beyond kRateFormDeadBand (number_density.hpp).
+      double excess = std::log(J / J_state);
+      excess = excess > 0.0 ? std::max(0.0, excess - kRateFormDeadBand)
+                            : std::min(0.0, excess + kRateFormDeadBand);
+      double Js = J_state * std::exp(kRateFormRelaxation * excess) / Jr;
       if (!mat.tension) Js = std::min(Js, 1.0);
       p_.F[i] = root_d<Dim>(Js) * I;
     } else {

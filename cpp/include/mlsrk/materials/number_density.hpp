@@ -67,6 +67,16 @@ inline constexpr double kNumberDensityShare = 0.2;
 inline constexpr double kImplicitNumberDensityShare = 1.0;
 // r of the header comment (per step).
 inline constexpr double kRateFormRelaxation = 0.01;
+// The relaxation acts only on the part of ln(J/J_F) beyond ±kRateFormDeadBand. In steady
+// shear the configuration's volume fluctuates as rows slide past each other (by less
+// than 1e-3); relaxed toward it, J_F followed the fluctuation (even at r = 0.001) and
+// the pressure pumped the rows: plane Couette flow at c = 30 m/s (benchmarks/couette.py)
+// was 1.03 % of U off at 48 h²/ν, 0.245 % with the band (or with r = 0; band 1e-4:
+// 0.87 %). The splashes' drift is larger and is still relaxed: lone fluid particles at
+// 1 / 2 s, dam_break_2d 7.12 / 3.00 → 7.38 / 2.75 %, default scene 4.10 / 1.20 → 3.10 /
+// 1.50 % (with r = 0: 6.62 / 3.00 and 4.80 / 3.40 %); Taylor–Green 32² L1 0.0278 →
+// 0.0254; dam-break front errors 0.0577 / 0.0258 / 0.0566 → 0.0569 / 0.0266 / 0.0572.
+inline constexpr double kRateFormDeadBand = 1e-3;
 // J_config is kept within [b, 1/b] of the rate form's J: without the bound the water of
 // the galton_board scene, splashing onto its pegs at 3 m/s, ran away at t = 0.57 s (a
 // particle pressed onto its own mirror image sees a near-zero volume and a pressure of
