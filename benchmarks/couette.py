@@ -1,4 +1,4 @@
-"""Plane Couette flow (issue 12, steady shear; docs/design.md §6 "Open: steady shear").
+"""Plane Couette flow (issue 12, steady shear; docs/design.md §5.1, "Steady shear").
 
 A 2D water layer of gap h = 0.05 m (10 rows at Δx = 5 mm), ν = 0.01 m²/s, between a
 sticky floor (the domain wall) and a sticky plate above it moving at U = 0.1 m/s (a box

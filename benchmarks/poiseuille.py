@@ -24,8 +24,8 @@ def runs(quick: bool):
     """(series, label, rows, options)."""
     sizes = [10, 20] if quick else [10, 20, 40]
     variants = [("defaults", {}), ("contact_distance 0.3", {"contact_distance": 0.3}),
-                ("blending 1", {"blending": 1.0}), ("blending 1, filter 0.3", {"blending": 1.0, "filter": 0.3}),
-                ("filter 0.3", {"filter": 0.3})]
+                ("blending 1", {"blending": 1.0}), ("blending 1, filter 0", {"blending": 1.0, "filter": 0.0}),
+                ("filter 0", {"filter": 0.0})]
     return [(name, f"{rows} rows", rows, opts) for name, opts in variants for rows in sizes]
 
 
