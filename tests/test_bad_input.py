@@ -228,6 +228,15 @@ API = [
     ("id out of range", stepped(lambda s: s.ids.__setitem__(0, 10**6)), ValueError, "sim.ids", "1000000"),
     ("positions view nan before advance", lambda: (lambda s: (s.positions.__setitem__((0, 0), nan), s.advance(0.01)))(water()), ValueError, "sim.positions", "nan"),
     ("positions view nan before run", lambda: (lambda s: (s.positions.__setitem__((0, 0), nan), s.run(0.01, progress=False)))(water()), ValueError, "sim.positions", "nan"),
+    # misspelt keywords: the name, the closest allowed one, all of them
+    ("misspelt Simulation keyword", lambda: mlsrk.Simulation(filtr=0.3), TypeError, "'filtr'", "did you mean 'filter'", "allowed: dim"),
+    ("misspelt material keyword", lambda: mlsrk.Fluid(density=1000.0, bulk_modulous=1e5), TypeError, "Fluid()", "'bulk_modulous'", "did you mean 'bulk_modulus'", "gamma"),
+    ("misspelt NeoHookean keyword", lambda: mlsrk.NeoHookean(poisson=0.3), TypeError, "NeoHookean()", "did you mean 'poisson_ratio'"),
+    ("misspelt shape keyword", lambda: mlsrk.Box(lo=(0, 0), high=(1, 1)), TypeError, "Box()", "'high'", "allowed: lo, hi"),
+    ("misspelt add keyword", lambda: water().add(mlsrk.Box((0, 0), (0.1, 0.1)), mlsrk.Fluid(density=1000.0, bulk_modulus=1e5), jiter=0.1), TypeError, "Simulation.add()", "did you mean 'jitter'"),
+    ("misspelt collider keyword", lambda: water().add_collider(mlsrk.Box((0, 0), (0.1, 0.1)), contac="slip"), TypeError, "did you mean 'contact'"),
+    ("misspelt run keyword", lambda: water().run(0.01, fsp=30), TypeError, "Simulation.run()", "did you mean 'fps'"),
+    ("misspelt phase-field keyword", lambda: mlsrk.PhaseField(kapa=1e-3), TypeError, "PhaseField()", "did you mean 'kappa'"),
 ]
 
 

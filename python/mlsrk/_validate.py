@@ -25,6 +25,37 @@ def warn(message: str, stacklevel: int = 3) -> None:
     warnings.warn(message, MlsrkWarning, stacklevel=stacklevel)
 
 
+def unknown_keyword(where: str, name: str, allowed) -> TypeError:
+    """The TypeError for a misspelt keyword argument: names it, the closest allowed name,
+    and all of them (``Fluid() got an unexpected keyword argument 'bulk_modulous'; did you
+    mean 'bulk_modulus'?); allowed: density, bulk_modulus, ...``)."""
+    import difflib
+    allowed = list(allowed)
+    close = difflib.get_close_matches(name, allowed, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return TypeError(f"{where}() got an unexpected keyword argument {name!r}{hint}; "
+                     f"allowed: {', '.join(allowed)}")
+
+
+def checked_keywords(function):
+    """Decorates a function or __init__ without **kwargs so that a misspelt keyword argument
+    raises unknown_keyword's TypeError instead of Python's bare one."""
+    import functools
+    import inspect
+    signature = inspect.signature(function)
+    names = [n for n, p in signature.parameters.items()
+             if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) and n != "self"]
+    where = function.__qualname__.replace(".__init__", "")
+
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        for key in kwargs:
+            if key not in signature.parameters:
+                raise unknown_keyword(where, key, names)
+        return function(*args, **kwargs)
+    return wrapper
+
+
 def _is_real(value) -> bool:
     if isinstance(value, (bool, np.bool_)):
         return False

@@ -130,3 +130,6 @@ def describe(shape, *, contact: str, friction: float, velocity, inside: bool) ->
     else:
         d.update(shape=type(shape).__name__)
     return d
+
+
+Plane.__init__ = _validate.checked_keywords(Plane.__init__)  # misspelt keywords name the allowed ones

@@ -84,6 +84,7 @@ def _material_class(model: dict) -> type:
         cls.lam = property(lambda self: self.to_core().lambda_, doc="Lamé λ (Pa)")
     cls.__doc__ = "\n\n    ".join(lines)
     cls.__module__ = __name__
+    cls.__init__ = _validate.checked_keywords(cls.__init__)
     return cls
 
 
@@ -231,3 +232,6 @@ def concentration_rows(a, k: int, *, name: str = "concentration") -> np.ndarray:
 
 
 Material = Fluid | NeoHookean | Snow | Sand | VonMises | Mixture
+
+
+Mixture.__init__ = _validate.checked_keywords(Mixture.__init__)  # misspelt keywords name the allowed ones

@@ -94,3 +94,6 @@ class PhaseField:
 
     def describe(self) -> dict:
         return {"type": "PhaseField", **asdict(self)}
+
+
+PhaseField.__init__ = _validate.checked_keywords(PhaseField.__init__)  # misspelt keywords name the allowed ones

@@ -78,6 +78,7 @@ particles fill the inside by ray casting.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import os
 import re
@@ -168,7 +169,10 @@ class _Table:
         self.used.add(k)
         if k not in self.data:
             if default is _REQUIRED:
-                raise self.error(k, "missing (required)")
+                # A misspelling of it is the likely cause: name the key the file has instead.
+                close = difflib.get_close_matches(str(k), [str(x) for x in self.data], n=1)
+                hint = f"; the file has {self.key(close[0])!r}: did you mean {str(k)!r}?" if close else ""
+                raise self.error(k, "missing (required)" + hint)
             return default
         return self.data[k]
 
@@ -267,7 +271,9 @@ class _Table:
         unknown = [k for k in self.data if k not in self.used]
         if unknown:
             allowed = ", ".join(sorted(self.used)) or "none"
-            raise self.error(unknown[0], f"unknown key (allowed here: {allowed})")
+            close = difflib.get_close_matches(str(unknown[0]), [str(x) for x in self.used], n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            raise self.error(unknown[0], f"unknown key ({hint}allowed here: {allowed})")
 
 
 # ----------------------------------------------------------------------------- scene

@@ -28,6 +28,8 @@ import numbers
 
 import numpy as np
 
+from . import _validate
+
 __all__ = ["Shape", "Box", "Sphere", "Cylinder", "Union", "Intersection", "Difference",
            "sample", "MAX_LATTICE_POINTS"]
 
@@ -375,3 +377,9 @@ def sample(shape, spacing, *, jitter=0.0, seed=0, origin=None):
         positions = positions + rng.uniform(-j * h, j * h, size=positions.shape)
     volumes = np.full(positions.shape[0], h ** dim)
     return np.ascontiguousarray(positions, dtype=np.float64), volumes
+
+
+# A misspelt keyword names the allowed ones (_validate.checked_keywords).
+for _cls in (Box, Sphere, Cylinder, Union, Intersection, Difference):
+    _cls.__init__ = _validate.checked_keywords(_cls.__init__)
+del _cls

@@ -113,7 +113,10 @@ class Simulation:
         self.dim = dim
         unknown = [k for k in solver if k not in SOLVER_PARAMETERS or k == "spacing"]
         if unknown:
-            raise TypeError(f"Simulation() got an unexpected keyword argument {unknown[0]!r}")
+            explicit = ["dim", "spacing", "domain", "periodic", "gravity", "walls", "wall_friction",
+                        "threads", "phase_field", "comm"]
+            raise _validate.unknown_keyword("Simulation", unknown[0],
+                                            explicit + [k for k in SOLVER_PARAMETERS if k != "spacing"])
         p = _parameters.solver_params({"spacing": spacing, **solver})
         self.spacing = p.spacing
         self.fluid_pressure = p.fluid_pressure
@@ -463,6 +466,7 @@ class Simulation:
         return (f"material {i} ({type(m).__name__}({args})) has sound speed {c:.3g} m/s, which "
                 f"sets the step cfl*spacing/c; check its density and stiffness")
 
+    @_validate.checked_keywords
     def add(self, shape, material, *, velocity=None, jitter: float = 0.0, seed: int = 0,
             kinematic: bool = False, concentration=None, name: str | None = None,
             formulation: str = "updated") -> ParticleGroup:
@@ -510,6 +514,7 @@ class Simulation:
                                   concentration=concentration, name=name, _shape=shape,
                                   formulation=formulation)
 
+    @_validate.checked_keywords
     def add_particles(self, positions, volumes, material, *, velocity=None,
                       kinematic: bool = False, concentration=None,
                       name: str | None = None, _shape=None,
@@ -591,6 +596,7 @@ class Simulation:
             if isinstance(self.materials[grp.material_index], Fluid):
                 self._solver.set_hydrostatic(where[grp.ids], grp.material_index, list(self.gravity))
 
+    @_validate.checked_keywords
     def add_collider(self, shape, *, contact: str = "slip", friction: float = 0.0, velocity=None,
                      inside: bool = False, name: str | None = None) -> int:
         """Adds an obstacle: mlsrk.Plane, or an mlsrk Box/Sphere/Cylinder (solid inside, or a
@@ -730,6 +736,7 @@ class Simulation:
             out.append((None, until))
         return out
 
+    @_validate.checked_keywords
     def run(self, until: float, *, fps: float = 30.0, output=None, progress: bool | str = True,
             fields=None, on_frame=None, attributes: dict | None = None) -> RunSummary:
         """Runs to time `until` (s), writing a frame at each time of frame_times(until, fps)
@@ -1039,7 +1046,8 @@ class Simulation:
 
     @property
     def pressure(self) -> np.ndarray:
-        """(n,) −tr(σ)/d of the last step (Pa)."""
+        """(n,) −tr(σ)/d of the last step (Pa); zeros before the first step (set_hydrostatic
+        sets the state, the stress pass of the first step computes the pressure)."""
         p = self._solver.pressure
         return p if len(p) == self.num_particles else np.zeros(self.num_particles)
 
