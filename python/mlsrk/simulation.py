@@ -72,7 +72,8 @@ class RunSummary:
                            for k, v in self.timings.items() if v > 0)
         rate = self.steps / self.wall_seconds if self.wall_seconds > 0 else float("nan")
         out = f" -> {self.output}" if self.output else ""
-        text = (f"{self.steps} steps, {self.frames} frames, {self.simulated_seconds:.4g} s simulated "
+        # frames: those this run computed (a results file also holds the start frame)
+        text = (f"{self.steps} steps, {self.frames} frames computed, {self.simulated_seconds:.4g} s simulated "
                 f"in {self.wall_seconds:.2f} s wall ({rate:.0f} steps/s){out}\n  passes: {passes}")
         if self.implicit.get("solves"):
             imp = self.implicit
