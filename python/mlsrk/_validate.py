@@ -25,16 +25,29 @@ def warn(message: str, stacklevel: int = 3) -> None:
     warnings.warn(message, MlsrkWarning, stacklevel=stacklevel)
 
 
+def closest(name, candidates) -> str | None:
+    """The candidate a misspelt `name` most likely meant (difflib), or None."""
+    import difflib
+    close = difflib.get_close_matches(str(name), [str(c) for c in candidates], n=1)
+    return close[0] if close else None
+
+
 def unknown_keyword(where: str, name: str, allowed) -> TypeError:
     """The TypeError for a misspelt keyword argument: names it, the closest allowed name,
     and all of them (``Fluid() got an unexpected keyword argument 'bulk_modulous'; did you
     mean 'bulk_modulus'?); allowed: density, bulk_modulus, ...``)."""
-    import difflib
     allowed = list(allowed)
-    close = difflib.get_close_matches(name, allowed, n=1)
-    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    close = closest(name, allowed)
+    hint = f" (did you mean {close!r}?)" if close else ""
     return TypeError(f"{where}() got an unexpected keyword argument {name!r}{hint}; "
                      f"allowed: {', '.join(allowed)}")
+
+
+def keyword_names(function) -> list:
+    """The names `function` accepts as keyword arguments (not self, *args or **kwargs)."""
+    import inspect
+    return [n for n, p in inspect.signature(function).parameters.items()
+            if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) and n != "self"]
 
 
 def checked_keywords(function):
@@ -43,8 +56,7 @@ def checked_keywords(function):
     import functools
     import inspect
     signature = inspect.signature(function)
-    names = [n for n, p in signature.parameters.items()
-             if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) and n != "self"]
+    names = keyword_names(function)
     where = function.__qualname__.replace(".__init__", "")
 
     @functools.wraps(function)

@@ -78,13 +78,14 @@ particles fill the inside by ray casting.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 import os
 import re
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from . import _validate
 
 __all__ = ["SceneError", "Scene", "load_scene", "parse_scene", "material_types",
            "register_material"]
@@ -170,8 +171,8 @@ class _Table:
         if k not in self.data:
             if default is _REQUIRED:
                 # A misspelling of it is the likely cause: name the key the file has instead.
-                close = difflib.get_close_matches(str(k), [str(x) for x in self.data], n=1)
-                hint = f"; the file has {self.key(close[0])!r}: did you mean {str(k)!r}?" if close else ""
+                close = _validate.closest(k, self.data)
+                hint = f"; the file has {self.key(close)!r}: did you mean {str(k)!r}?" if close else ""
                 raise self.error(k, "missing (required)" + hint)
             return default
         return self.data[k]
@@ -271,8 +272,8 @@ class _Table:
         unknown = [k for k in self.data if k not in self.used]
         if unknown:
             allowed = ", ".join(sorted(self.used)) or "none"
-            close = difflib.get_close_matches(str(unknown[0]), [str(x) for x in self.used], n=1)
-            hint = f"did you mean {close[0]!r}? " if close else ""
+            close = _validate.closest(unknown[0], self.used)
+            hint = f"did you mean {close!r}? " if close else ""
             raise self.error(unknown[0], f"unknown key ({hint}allowed here: {allowed})")
 
 
@@ -299,8 +300,6 @@ class Scene:
         """The Simulation of this scene at `resolution` (spacing / resolution); comm: an
         mpi4py communicator to run it over (Simulation's comm)."""
         from .simulation import Simulation
-
-        from . import _validate
 
         resolution = _validate.positive("resolution", resolution)
         kw = dict(self.solver)

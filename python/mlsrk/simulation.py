@@ -114,10 +114,9 @@ class Simulation:
         self.dim = dim
         unknown = [k for k in solver if k not in SOLVER_PARAMETERS or k == "spacing"]
         if unknown:
-            explicit = ["dim", "spacing", "domain", "periodic", "gravity", "walls", "wall_friction",
-                        "threads", "phase_field", "comm"]
+            # (its signature lists the solver parameters too: _signature at the end of this file)
             raise _validate.unknown_keyword("Simulation", unknown[0],
-                                            explicit + [k for k in SOLVER_PARAMETERS if k != "spacing"])
+                                            _validate.keyword_names(Simulation.__init__))
         p = _parameters.solver_params({"spacing": spacing, **solver})
         self.spacing = p.spacing
         self.fluid_pressure = p.fluid_pressure

@@ -1067,15 +1067,16 @@ void Solver<Dim>::filter_pass(double dt) {
 #pragma omp parallel for schedule(static) if (parallel_rows(n))
   for (Index i = 0; i < n; ++i) {
     filtered_[i] = p_.u[i];
-    if (p_.kinematic[i]) continue;
+    const double ci = filter_c_[i];
+    if (p_.kinematic[i] || ci == 0.0) continue;  // kinematic, or an elastic solid's row
     Vec<Dim> impulse = Vec<Dim>::Zero();
-    const double ci = filter_c_[i], mi = p_.m[i], Si = kernel_sum_[i];
+    const double mi = p_.m[i], Si = kernel_sum_[i];
     const Vec<Dim> ui = p_.u[i];
     const Mat<Dim> Li = p_.L[i];
     for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
       const Index j = neighbors_.indices[s];
       if (j >= n || j == i || phi[s] == 0.0 || p_.kinematic[j]) continue;
-      if (ci == 0.0 || filter_c_[j] == 0.0) continue;  // a pair with an elastic solid
+      if (filter_c_[j] == 0.0) continue;  // a pair with an elastic solid
       // Every factor below is symmetric in (i, j) or flips sign exactly, so the impulse
       // j receives is exactly minus this one: Σ m u is kept to round-off, and the
       // impulse is central (along x_j − x_i), so Σ x × m u is kept too.

@@ -20,9 +20,9 @@ def names() -> list:
 def path(name: str) -> str:
     p = os.path.join(DIR, f"{name}.toml")
     if not os.path.isfile(p):
-        import difflib
-        close = difflib.get_close_matches(str(name), names(), n=1)
-        hint = f"did you mean {close[0]!r}? " if close else ""
+        from .._validate import closest
+        close = closest(name, names())
+        hint = f"did you mean {close!r}? " if close else ""
         raise ValueError(f"unknown scene {name!r}; {hint}built-in scenes: {', '.join(names())}")
     return p
 
