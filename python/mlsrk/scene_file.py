@@ -314,6 +314,7 @@ class Scene:
                              comm=comm, **kw)
         except ValueError as e:
             raise SceneError(self.file, "", str(e)) from None
+        hydrostatic = []
         for b in self.bodies:
             try:
                 group = sim.add(b["shape"], self.materials[b["material"]], velocity=b["velocity"],
@@ -323,7 +324,10 @@ class Scene:
             except ValueError as e:
                 raise SceneError(self.file, b["key"], _strip(str(e), b["key"])) from None
             if b["hydrostatic"]:
-                sim.set_hydrostatic(group)
+                hydrostatic.append(group)
+        # After every body: a layer's surface pressure is the weight of those on it.
+        if hydrostatic:
+            sim.set_hydrostatic(hydrostatic)
         for c in self.colliders:
             for j, shape in enumerate(c["shapes"]):
                 label = c["key"] if len(c["shapes"]) == 1 else f"{c['key']}.centers[{j}]"

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core, _validate, colliders as _colliders, shapes as _shapes
+from . import _core, _overburden, _validate, colliders as _colliders, shapes as _shapes
 from . import fields as _fields, materials as _materials, parameters as _parameters
 from .parameters import SOLVER_PARAMETERS
 from .materials import MODEL_CLASSES, Fluid, Mixture
@@ -580,21 +580,58 @@ class Simulation:
                              f"has {self.comm.Get_size()}")
         return True
 
-    def set_hydrostatic(self, group: ParticleGroup | None = None) -> None:
-        """Starts fluid particles (of `group`, or all) in hydrostatic equilibrium under
-        gravity: p = ρ|g|(h_top − h) with h the height against gravity and h_top half a
-        spacing above the group's highest particle; J follows from the equation of state
-        (with fluid_pressure="number_density" the group is compressed along gravity
-        instead; the core's hydrostatic.hpp). Saves the acoustic transient of a column
-        released from p = 0."""
+    def set_hydrostatic(self, group=None) -> None:
+        """Starts fluid particles (of `group`, a list of groups, or all) in hydrostatic
+        equilibrium under gravity: p = p_s + ρ|g|(h_top − h) with h the height against
+        gravity, h_top half a spacing above the group's highest particle, and p_s the
+        weight per area of the fluid lying on it (layered fluids: oil on water; any fluid
+        group counts, contiguous in its column, the median over the group's columns;
+        _overburden.py). J follows from the equation of state (with
+        fluid_pressure="number_density" the group is compressed along gravity instead, and
+        a layer moves down with the compressed one under it; the core's hydrostatic.hpp).
+        Saves the acoustic transient of a column released from p = 0. Call it once every
+        layer is added."""
         if not np.any(np.asarray(self.gravity)):
             return
-        groups = self._groups if group is None else [group]
+        if group is None:
+            groups = list(self._groups)
+        elif isinstance(group, ParticleGroup):
+            groups = [group]
+        else:
+            groups = list(group)
+            for g in groups:
+                if not isinstance(g, ParticleGroup):
+                    raise TypeError(f"set_hydrostatic: group must be a ParticleGroup (from sim.add), "
+                                    f"a list of them, or None, got a list holding {type(g).__name__}")
+        is_fluid = [isinstance(self.materials[g.material_index], Fluid) for g in self._groups]
+        fluid_groups = [g for g, f in zip(self._groups, is_fluid) if f]
+        targets = [g for g in groups if isinstance(self.materials[g.material_index], Fluid)]
+        if not targets:
+            return
+        s = self._solver
         where = np.empty(self.num_particles, dtype=np.int64)
         where[self.ids] = np.arange(self.num_particles)
-        for grp in groups:
-            if isinstance(self.materials[grp.material_index], Fluid):
-                self._solver.set_hydrostatic(where[grp.ids], grp.material_index, list(self.gravity))
+        rows_of = {id(g): where[g.ids] for g in fluid_groups}
+        x0 = np.array(s.positions)
+        cols = _overburden.Columns(x0, self.gravity, self.spacing)
+        density = np.array([m.density if isinstance(m, Fluid) else 0.0 for m in self.materials])
+        weight = density[s.material] * float(np.linalg.norm(self.gravity)) * s.rest_volumes / self.spacing ** (self.dim - 1)
+        up = -np.asarray(self.gravity, dtype=float) / np.linalg.norm(self.gravity)
+        moved = np.zeros(len(x0))  # along up, per row: the compression of the groups done
+        done = np.zeros(0, dtype=np.int64)
+        # Bottom first, so that a layer follows the compression of the one beneath it.
+        for g in sorted(targets, key=lambda g: cols.height[rows_of[id(g)]].min()):
+            rows = rows_of[id(g)]
+            others = np.concatenate([rows_of[id(o)] for o in fluid_groups if o is not g] or
+                                    [np.zeros(0, dtype=np.int64)])
+            p_s = _overburden.surface_pressure(cols, rows, others, weight)
+            shift = _overburden.settling(cols, rows, done, moved)
+            if shift != 0.0:
+                s.positions[rows] += shift * up
+            before = s.positions[rows] @ up
+            s.set_hydrostatic(rows, g.material_index, list(self.gravity), p_s)
+            moved[rows] = s.positions[rows] @ up - before + shift
+            done = np.concatenate([done, rows])
 
     @_validate.checked_keywords
     def add_collider(self, shape, *, contact: str = "slip", friction: float = 0.0, velocity=None,

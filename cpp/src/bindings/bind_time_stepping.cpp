@@ -289,7 +289,7 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def("elastic_energy", [](const S& s) { return elastic_energy<Dim>(s.particles(), s.materials()); },
            "Σ V0 ψ(F_e) with each particle's (mixed) parameters (energy.hpp).")
       .def("set_hydrostatic", [](S& s, const std::vector<Index>& rows, int material,
-                                 const std::vector<double>& gravity) {
+                                 const std::vector<double>& gravity, double surface_pressure) {
              const MaterialParams& m = s.materials().at(material);
              if (m.kind != MaterialKind::Fluid || m.phases != 0)
                throw py::value_error("set_hydrostatic: material " + std::to_string(material) +
@@ -300,12 +300,14 @@ void bind_solver_dim(py::module_& m, const char* name) {
              if (s.params().number_density) {
                double C, kappa;
                number_density_constants<Dim>(h, s.params().kernel_scale * h, C, kappa);
-               compress_hydrostatic<Dim>(s.particles(), rows, m, vec_from<Dim>(gravity, "gravity"), h, kappa);
+               compress_hydrostatic<Dim>(s.particles(), rows, m, vec_from<Dim>(gravity, "gravity"), h, kappa,
+                                         surface_pressure);
              } else {
-               set_hydrostatic<Dim>(s.particles(), rows, m, vec_from<Dim>(gravity, "gravity"), h);
+               set_hydrostatic<Dim>(s.particles(), rows, m, vec_from<Dim>(gravity, "gravity"), h, surface_pressure);
              }
-           }, py::arg("rows"), py::arg("material"), py::arg("gravity"),
-           "Hydrostatic start of the fluid particles `rows` (storage rows) of `material` (hydrostatic.hpp).");
+           }, py::arg("rows"), py::arg("material"), py::arg("gravity"), py::arg("surface_pressure") = 0.0,
+           "Hydrostatic start of the fluid particles `rows` (storage rows) of `material` under "
+           "`surface_pressure` at their top (hydrostatic.hpp).");
   bind_state_views<Dim>(cls);
 
 }

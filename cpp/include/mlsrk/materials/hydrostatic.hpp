@@ -1,7 +1,9 @@
 #pragma once
 // Starting fluid at rest in hydrostatic equilibrium under gravity, which saves the
-// acoustic transient of a column released from p = 0: p = ρ|g|(h_top − h), h the height
-// against gravity and h_top half a spacing above the body's highest particle; J from the
+// acoustic transient of a column released from p = 0: p = p_s + ρ|g|(h_top − h), h the
+// height against gravity, h_top half a spacing above the body's highest particle and p_s
+// the weight per area of the fluid lying on the body (0 for a free surface; the Python
+// layer sums it, Simulation.set_hydrostatic); J from the
 // equation of state (fluid_J_at_pressure). With the Galerkin pressure J is carried in F;
 // with the number-density pressure (docs/design.md §5.1) J is a function of the
 // positions, so the body is compressed along gravity instead.
@@ -18,14 +20,14 @@ namespace mlsrk {
 // F = J(p)^{1/d} I for the particles `rows` (storage rows) of fluid material m.
 template <int Dim>
 void set_hydrostatic(ParticleData<Dim>& p, const std::vector<Index>& rows, const MaterialParams& m,
-                     const Vec<Dim>& gravity, double spacing) {
+                     const Vec<Dim>& gravity, double spacing, double surface_pressure = 0.0) {
   const double gn = gravity.norm();
   if (gn == 0.0 || rows.empty()) return;
   const Vec<Dim> up = -gravity / gn;
   double top = -std::numeric_limits<double>::infinity();
   for (Index r : rows) top = std::max(top, p.x[r].dot(up));
   for (Index r : rows) {
-    const double pressure = m.density * gn * (top + 0.5 * spacing - p.x[r].dot(up));
+    const double pressure = surface_pressure + m.density * gn * (top + 0.5 * spacing - p.x[r].dot(up));
     const double J = fluid_J_at_pressure(m, pressure);
     p.F[r] = std::pow(J, 1.0 / Dim) * Mat<Dim>::Identity();
   }
@@ -50,7 +52,7 @@ inline double interpolate(const std::vector<double>& xs, const std::vector<doubl
 template <int Dim>
 void compress_hydrostatic(ParticleData<Dim>& p, const std::vector<Index>& rows,
                           const MaterialParams& m, const Vec<Dim>& gravity, double spacing,
-                          double kappa) {
+                          double kappa, double surface_pressure = 0.0) {
   const double gn = gravity.norm();
   if (gn == 0.0 || rows.empty()) return;
   const Vec<Dim> up = -gravity / gn;
@@ -65,7 +67,7 @@ void compress_hydrostatic(ParticleData<Dim>& p, const std::vector<Index>& rows,
   s.back() = top;
   std::vector<double> J_geo(kSamples);
   for (int i = 0; i < kSamples; ++i) {
-    J[i] = fluid_J_at_pressure(m, m.density * gn * (top - s[i]));
+    J[i] = fluid_J_at_pressure(m, surface_pressure + m.density * gn * (top - s[i]));
     J_geo[i] = 1.0 - (1.0 - J[i]) / kappa;
   }
   for (int i = 1; i < kSamples; ++i)
