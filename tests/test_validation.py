@@ -75,6 +75,31 @@ def test_plane_couette_flow_stays_linear():
     assert r["rms_error"] < 3e-4 and r["worst_row_error"] < 5e-4
 
 
+def _floating_block():
+    import os
+    import sys
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benchmarks"))
+    import floating_block
+    return floating_block
+
+
+def test_floating_block_started_in_balance_stays_at_archimedes_draft():
+    """Quick version of benchmarks/floating_block.py: a 500 kg/m³ block (0.16 × 0.08 m)
+    started at its Archimedes draft of 0.040 m in water stays there (measured 0.0398 m at
+    1–4 s)."""
+    fb = _floating_block()
+    r = fb.run(0.01, fb.EXPECTED, {"threads": 2}, 1.0)[-1]
+    assert r["draft"] == pytest.approx(fb.EXPECTED, rel=0.01)
+
+
+@pytest.mark.xfail(strict=True, reason="a band of rest states around the draft (issue 12; "
+                   "benchmarks/RESULTS.md, 'A floating block'): from the surface it is at 0.034 m after 1 s and stops at 0.035 m")
+def test_floating_block_settles_to_archimedes_draft_from_the_surface():
+    fb = _floating_block()
+    r = fb.run(0.01, 0.0, {"threads": 2}, 1.0)[-1]
+    assert r["draft"] == pytest.approx(fb.EXPECTED, rel=0.03)
+
+
 def test_poiseuille_series_solution():
     """The reference itself: zero at the walls at every t, zero everywhere at t = 0, the
     steady parabola FL²/(8ν) at the centre once the transient has decayed."""
