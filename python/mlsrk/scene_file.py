@@ -46,7 +46,7 @@ parentheses)::
                                  # (center, radius, height, axis; 2D: center, radius),
                                  # mesh (3D: file, scale, translate; OBJ or STL)
     velocity = [0, 0]            # initial velocity (m/s)
-    hydrostatic = false          # start fluid at hydrostatic pressure
+    hydrostatic = false          # start fluid at hydrostatic pressure (under the fluid lying on it)
     jitter = 0.0                 # lattice jitter in spacings, [0, 0.5)
     seed = 0
     kinematic = false            # moves with its initial velocity forever
