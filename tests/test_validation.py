@@ -100,6 +100,22 @@ def test_floating_block_settles_to_archimedes_draft_from_the_surface():
     assert r["draft"] == pytest.approx(fb.EXPECTED, rel=0.03)
 
 
+def test_sloshing_period_against_the_dispersion_relation():
+    """Quick version of benchmarks/sloshing.py: the first standing mode of water 0.5 m deep
+    in a 1 m tank (25 rows, slip walls, c = 10 √(gh)), three periods. Theory ω² = gk tanh kh,
+    T = 1.1818 s. Measured: period −2.6 % (the same at 50 rows: the scheme's, not the
+    resolution's), 0.80 of the amplitude kept per period (0.87 at 50 rows)."""
+    import os
+    import sys
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benchmarks"))
+    import sloshing
+    r = sloshing.run(0.02, {"threads": 2}, 3.0)
+    print(f"sloshing: period {100 * r['period_error']:+.2f} %, kept per period {r['amplitude_kept_per_period']:.3f}")
+    assert abs(r["period_error"]) < 0.035
+    assert 0.75 < r["amplitude_kept_per_period"] <= 1.0
+    assert r["fitted_amplitude"] == pytest.approx(sloshing.A0, rel=0.05)
+
+
 def test_poiseuille_series_solution():
     """The reference itself: zero at the walls at every t, zero everywhere at t = 0, the
     steady parabola FL²/(8ν) at the centre once the transient has decayed."""
