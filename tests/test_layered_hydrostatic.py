@@ -103,3 +103,29 @@ def test_set_hydrostatic_rejects_what_is_not_a_group():
     sim = layered("number_density")
     with pytest.raises(TypeError, match="ParticleGroup"):
         sim.set_hydrostatic([1, 2])
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_layers_across_any_gravity(dim):
+    """The columns run along gravity, whatever its direction: 3D with gravity along −z, and
+    2D with gravity along −x (the layers side by side). Measured: 0.9996 / 0.9995."""
+    dx = 0.02 if dim == 3 else DX
+    if dim == 3:
+        gravity, lo, hi = (0, 0, -9.81), (0, 0, 0), (0.2, 0.2, 0.6)
+        water, oil = mlsrk.Box((0, 0, 0), (0.2, 0.2, H_WATER)), mlsrk.Box((0, 0, H_WATER), (0.2, 0.2, H_WATER + H_OIL))
+    else:
+        gravity, lo, hi = (-9.81, 0), (0, 0), (0.6, 0.4)
+        water, oil = mlsrk.Box((0, 0), (H_WATER, 0.4)), mlsrk.Box((H_WATER, 0), (H_WATER + H_OIL, 0.4))
+    sim = mlsrk.Simulation(dim=dim, spacing=dx, domain=(lo, hi), gravity=gravity, walls="separate", threads=1)
+    sim.add(water, mlsrk.Fluid(density=1000.0, bulk_modulus=1e6))
+    sim.add(oil, mlsrk.Fluid(density=800.0, bulk_modulus=8e5))
+    sim.set_hydrostatic()
+    sim.advance(0.05)
+    axis = dim - 1 if dim == 3 else 0
+    x, p = sim.positions, sim.pressure
+    low = x[:, axis] < 2 * dx
+    # the layers as sampled (0.15 m is 7.5 spacings of 0.02: eight rows of oil in 3D)
+    h = [np.ptp(x[sim.material_ids == k, axis]) + dx for k in (0, 1)]
+    expected = 9.81 * (800.0 * h[1] + 1000.0 * (h[0] - x[low, axis]))
+    assert np.mean(p[low] / expected) == pytest.approx(1.0, abs=0.005)
+    assert np.abs(sim.velocities).max() < 1e-3
