@@ -27,6 +27,7 @@ class Columns:
         cells = np.floor(x @ across.T / h).astype(np.int64)
         _, self.key = np.unique(cells, axis=0, return_inverse=True)
         self.key = self.key.reshape(-1)
+        self.count = int(self.key.max()) + 1 if self.key.size else 0
 
 
 def surface_pressure(cols: Columns, body: np.ndarray, others: np.ndarray, weight: np.ndarray) -> float:
@@ -34,25 +35,20 @@ def surface_pressure(cols: Columns, body: np.ndarray, others: np.ndarray, weight
     (`weight`, per row) of the rows `others` stacked on its top."""
     if others.size == 0:
         return 0.0
-    top = {}
-    for k, z in zip(cols.key[body], cols.height[body]):
-        top[k] = max(top.get(k, -np.inf), z)
-    order = others[np.argsort(cols.height[others], kind="stable")]
-    stacks = {}
-    for r in order:
-        k = cols.key[r]
-        if k in top and cols.height[r] > top[k]:
-            stacks.setdefault(k, []).append(r)
-    loads = []
-    for k, z_top in top.items():
-        load, prev = 0.0, z_top
-        for r in stacks.get(k, ()):
-            if cols.height[r] - prev > _CONTIGUOUS * cols.h:
-                break
-            load += weight[r]
-            prev = cols.height[r]
-        loads.append(load)
-    return float(np.median(loads))
+    top = np.full(cols.count, -np.inf)
+    np.maximum.at(top, cols.key[body], cols.height[body])
+    above = others[cols.height[others] > top[cols.key[others]]]
+    # per column, bottom to top: the stack ends at the first gap over _CONTIGUOUS spacings
+    above = above[np.lexsort((cols.height[above], cols.key[above]))]
+    key, z = cols.key[above], cols.height[above]
+    first = np.r_[True, key[1:] != key[:-1]] if above.size else np.zeros(0, bool)
+    below = np.where(first, top[key], np.r_[-np.inf, z[:-1]])
+    broken = np.cumsum(z - below > _CONTIGUOUS * cols.h)
+    start = np.maximum.accumulate(np.where(first, np.arange(above.size), 0))
+    base = np.where(start > 0, broken[start - 1], 0) if above.size else broken
+    kept = broken - base == 0
+    load = np.bincount(key[kept], weights=weight[above][kept], minlength=cols.count)
+    return float(np.median(load[np.unique(cols.key[body])]))
 
 
 def settling(cols: Columns, body: np.ndarray, below: np.ndarray, moved: np.ndarray) -> float:
@@ -61,15 +57,12 @@ def settling(cols: Columns, body: np.ndarray, below: np.ndarray, moved: np.ndarr
     spacings): a layer follows the compression of the one it rests on."""
     if below.size == 0:
         return 0.0
-    bottom = {}
-    for k, z in zip(cols.key[body], cols.height[body]):
-        bottom[k] = min(bottom.get(k, np.inf), z)
-    best = {}
-    for r in below:
-        k = cols.key[r]
-        z = cols.height[r]
-        if k in bottom and z < bottom[k] and bottom[k] - z <= _CONTIGUOUS * cols.h:
-            if k not in best or z > cols.height[best[k]]:
-                best[k] = r
-    shifts = [moved[r] for r in best.values()]
-    return float(np.median(shifts)) if shifts else 0.0
+    bottom = np.full(cols.count, np.inf)
+    np.minimum.at(bottom, cols.key[body], cols.height[body])
+    gap = bottom[cols.key[below]] - cols.height[below]
+    near = below[(gap > 0) & (gap <= _CONTIGUOUS * cols.h)]
+    if near.size == 0:
+        return 0.0
+    near = near[np.lexsort((cols.height[near], cols.key[near]))]
+    last = np.r_[cols.key[near][1:] != cols.key[near][:-1], True]  # the highest per column
+    return float(np.median(moved[near[last]]))
