@@ -129,3 +129,10 @@ def test_layers_across_any_gravity(dim):
     expected = 9.81 * (800.0 * h[1] + 1000.0 * (h[0] - x[low, axis]))
     assert np.mean(p[low] / expected) == pytest.approx(1.0, abs=0.005)
     assert np.abs(sim.velocities).max() < 1e-3
+
+
+def test_set_hydrostatic_rejects_a_group_of_another_simulation():
+    other = layered("galerkin")
+    sim = layered("number_density")
+    with pytest.raises(ValueError, match="belongs to another Simulation"):
+        sim.set_hydrostatic(other._groups[0])

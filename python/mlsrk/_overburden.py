@@ -38,15 +38,16 @@ def surface_pressure(cols: Columns, body: np.ndarray, others: np.ndarray, weight
     top = np.full(cols.count, -np.inf)
     np.maximum.at(top, cols.key[body], cols.height[body])
     above = others[cols.height[others] > top[cols.key[others]]]
+    if above.size == 0:
+        return 0.0
     # per column, bottom to top: the stack ends at the first gap over _CONTIGUOUS spacings
     above = above[np.lexsort((cols.height[above], cols.key[above]))]
     key, z = cols.key[above], cols.height[above]
-    first = np.r_[True, key[1:] != key[:-1]] if above.size else np.zeros(0, bool)
+    first = np.diff(key, prepend=-1) != 0
     below = np.where(first, top[key], np.r_[-np.inf, z[:-1]])
-    broken = np.cumsum(z - below > _CONTIGUOUS * cols.h)
-    start = np.maximum.accumulate(np.where(first, np.arange(above.size), 0))
-    base = np.where(start > 0, broken[start - 1], 0) if above.size else broken
-    kept = broken - base == 0
+    breaks = np.cumsum(z - below > _CONTIGUOUS * cols.h)
+    starts, column = np.flatnonzero(first), np.cumsum(first) - 1
+    kept = breaks == np.r_[0, breaks][starts][column]  # no break since the column's first row
     load = np.bincount(key[kept], weights=weight[above][kept], minlength=cols.count)
     return float(np.median(load[np.unique(cols.key[body])]))
 
@@ -64,5 +65,5 @@ def settling(cols: Columns, body: np.ndarray, below: np.ndarray, moved: np.ndarr
     if near.size == 0:
         return 0.0
     near = near[np.lexsort((cols.height[near], cols.key[near]))]
-    last = np.r_[cols.key[near][1:] != cols.key[near][:-1], True]  # the highest per column
+    last = np.diff(cols.key[near], append=-1) != 0  # the highest per column
     return float(np.median(moved[near[last]]))

@@ -599,25 +599,29 @@ class Simulation:
             groups = [group]
         else:
             groups = list(group)
-            for g in groups:
-                if not isinstance(g, ParticleGroup):
-                    raise TypeError(f"set_hydrostatic: group must be a ParticleGroup (from sim.add), "
-                                    f"a list of them, or None, got a list holding {type(g).__name__}")
-        is_fluid = [isinstance(self.materials[g.material_index], Fluid) for g in self._groups]
-        fluid_groups = [g for g, f in zip(self._groups, is_fluid) if f]
-        targets = [g for g in groups if isinstance(self.materials[g.material_index], Fluid)]
+        for g in groups:
+            if not isinstance(g, ParticleGroup):
+                raise TypeError(f"set_hydrostatic: group must be a ParticleGroup (from sim.add), "
+                                f"a list of them, or None, got a list holding {type(g).__name__}")
+            if not any(g is h for h in self._groups):
+                raise ValueError(f"set_hydrostatic: group {g.name!r} belongs to another Simulation")
+
+        def fluid(g):
+            return isinstance(self.materials[g.material_index], Fluid)
+
+        fluid_groups = [g for g in self._groups if fluid(g)]
+        targets = [g for g in groups if fluid(g)]
         if not targets:
             return
         s = self._solver
         where = np.empty(self.num_particles, dtype=np.int64)
         where[self.ids] = np.arange(self.num_particles)
         rows_of = {id(g): where[g.ids] for g in fluid_groups}
-        x0 = np.array(s.positions)
-        cols = _overburden.Columns(x0, self.gravity, self.spacing)
+        cols = _overburden.Columns(s.positions, self.gravity, self.spacing)
         density = np.array([m.density if isinstance(m, Fluid) else 0.0 for m in self.materials])
         weight = density[s.material] * float(np.linalg.norm(self.gravity)) * s.rest_volumes / self.spacing ** (self.dim - 1)
         up = -np.asarray(self.gravity, dtype=float) / np.linalg.norm(self.gravity)
-        moved = np.zeros(len(x0))  # along up, per row: the compression of the groups done
+        moved = np.zeros(self.num_particles)  # along up, per row: the compression of the groups done
         done = np.zeros(0, dtype=np.int64)
         # Bottom first, so that a layer follows the compression of the one beneath it.
         for g in sorted(targets, key=lambda g: cols.height[rows_of[id(g)]].min()):
