@@ -66,7 +66,9 @@ class MaterialStyle:
 def _is_fluid(m: dict) -> bool:
     if m.get("type") == "Mixture":
         return all(_is_fluid(p) for p in m.get("phases") or [{}])
-    return m.get("type") == "Fluid"
+    from .materials import MODELS  # the core's model table: which laws are fluids
+    model = MODELS.get(m.get("type"))
+    return bool(model and model["fluid"])
 
 
 def material_styles(attributes: dict) -> list:

@@ -76,6 +76,7 @@ def _material_class(model: dict) -> type:
         model["name"], fields, frozen=True,
         namespace={"__post_init__": _post_init, "to_core": _to_core, "describe": _describe,
                    "model": model["name"], "_row": model, "paper": model["paper"], "plastic": model["plastic"],
+                   "fluid": model["fluid"], "flows": model["flows"],
                    "kind": model["kind"],
                    "sound_speed": property(lambda self: self.to_core().sound_speed(),
                                            doc="speed of longitudinal waves at rest (m/s)")})
@@ -155,7 +156,7 @@ class Mixture:
         if not all(isinstance(m, MODEL_CLASSES) for m in phases):
             raise ValueError(f"phases must be mlsrk materials ({', '.join(MODELS)}), got "
                              f"{[type(m).__name__ for m in phases]}")
-        kind = next((m for m in phases if not isinstance(m, Fluid)), phases[0]).kind
+        kind = next((m for m in phases if not m.fluid), phases[0]).kind
         if not all(_core.may_join_mixture(kind, m.kind) for m in phases):  # the core's rule
             with_fluid = [n for n, m in MODELS.items() if m["fluid_phases"]]
             raise ValueError(f"phases must be materials of one type ({', '.join(MODELS)}), or "
@@ -180,7 +181,8 @@ class Mixture:
     @property
     def kind_material(self):
         """The phase whose kind the mixture has: the first solid phase, else phase 0."""
-        return next((m for m in self.phases if not isinstance(m, Fluid)), self.phases[0])
+        return next((m for m in self.phases if not m.fluid), self.phases[0])
+
 
     def to_core(self, phase_indices) -> "_core.MaterialParams":
         p = self.kind_material.to_core()

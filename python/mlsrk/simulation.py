@@ -12,7 +12,7 @@ import numpy as np
 from . import _core, _overburden, _validate, colliders as _colliders, shapes as _shapes
 from . import fields as _fields, materials as _materials, parameters as _parameters
 from .parameters import SOLVER_PARAMETERS
-from .materials import MODEL_CLASSES, Fluid, Mixture
+from .materials import MODEL_CLASSES, Mixture
 from .phase_field import PhaseField
 
 _MATERIAL_TYPES = (*MODEL_CLASSES, Mixture)
@@ -568,10 +568,11 @@ class Simulation:
         _validate.choice("formulation", formulation, FORMULATIONS)
         if formulation != "lagrangian":
             return False
-        if type(material) is not _materials.NeoHookean:
+        if not isinstance(material, _materials.MODEL_CLASSES) or material.flows:
+            elastic = ", ".join(c.__name__ for c in _materials.MODEL_CLASSES if not c.flows)
             raise ValueError(f"formulation='lagrangian' is for elastic solids: material must be "
-                             f"an mlsrk.NeoHookean, got {type(material).__name__} (use "
-                             f"formulation='updated' for it)")
+                             f"a law that keeps its shape ({elastic}), got "
+                             f"{type(material).__name__} (use formulation='updated' for it)")
         if self.params.time_integration == "implicit":
             raise ValueError("formulation='lagrangian' needs time_integration='explicit', got "
                              "time_integration='implicit'")
@@ -607,7 +608,8 @@ class Simulation:
                 raise ValueError(f"set_hydrostatic: group {g.name!r} belongs to another Simulation")
 
         def fluid(g):
-            return isinstance(self.materials[g.material_index], Fluid)
+            m = self.materials[g.material_index]
+            return isinstance(m, MODEL_CLASSES) and m.fluid
 
         fluid_groups = [g for g in self._groups if fluid(g)]
         targets = [g for g in groups if fluid(g)]
@@ -618,7 +620,8 @@ class Simulation:
         where[self.ids] = np.arange(self.num_particles)
         rows_of = {id(g): where[g.ids] for g in fluid_groups}
         cols = _overburden.Columns(s.positions, self.gravity, self.spacing)
-        density = np.array([m.density if isinstance(m, Fluid) else 0.0 for m in self.materials])
+        density = np.array([m.density if isinstance(m, MODEL_CLASSES) and m.fluid else 0.0
+                            for m in self.materials])
         weight = density[s.material] * float(np.linalg.norm(self.gravity)) * s.rest_volumes / self.spacing ** (self.dim - 1)
         up = -np.asarray(self.gravity, dtype=float) / np.linalg.norm(self.gravity)
         moved = np.zeros(self.num_particles)  # along up, per row: the compression of the groups done

@@ -38,6 +38,8 @@ def test_class_follows_the_table(name):
         assert p["doc"] and p["name"] in cls.__doc__
     assert cls.paper == model["paper"] and (not model["paper"] or model["paper"] in cls.__doc__)
     assert cls in materials.MODEL_CLASSES and (cls in materials.PLASTIC) == model["plastic"]
+    assert cls.fluid == model["fluid"] == (name == "Fluid")  # the laws' flags (material_laws.hpp)
+    assert cls.flows == model["flows"] == (name != "NeoHookean")
     m = make(name)
     assert m.to_core().kind == model["kind"] and m.sound_speed == m.to_core().sound_speed()
 
@@ -96,7 +98,7 @@ def test_a_toy_row_becomes_a_material_class():
     """What the table gives Python for a new row: a dataclass with the row's fields,
     defaults, docs and paper (its to_core needs the row in the core's table)."""
     row = {"name": "ToyGel", "paper": "toy_gel_2026", "kind": _core.MaterialKind.NeoHookean,
-           "plastic": False, "fluid_phases": True, "doc": "A toy gel.",
+           "plastic": False, "fluid": False, "flows": False, "fluid_phases": True, "doc": "A toy gel.",
            "params": [dict(MODELS["NeoHookean"]["params"][0]),
                       {"name": "stiffness", "required": False, "default": 2.0, "lo": 0.0,
                        "hi": math.inf, "lo_open": True, "hi_open": False, "unit": "Pa",

@@ -137,6 +137,8 @@ void bind_material_models(py::module_& m) {
       d["paper"] = model.paper;
       d["kind"] = model.kind;
       d["plastic"] = is_plastic(model.kind);
+      d["fluid"] = is_fluid(model.kind);
+      d["flows"] = is_flowing(model.kind);
       d["doc"] = model.doc;
       d["params"] = params;
       d["fluid_phases"] = model.fluid_phases;
@@ -171,7 +173,7 @@ void bind_materials(py::module_& m) {
       .value("Linear", MixRule::Linear)
       .value("Geometric", MixRule::Geometric)
       .value("Harmonic", MixRule::Harmonic);
-  // One attribute per member (for_each_material_param, material.hpp); `lambda` is a
+  // One attribute per member (for_each_material_param, material_params.hpp); `lambda` is a
   // Python keyword: lambda_.
   py::class_<MaterialParams> params(m, "MaterialParams");
   params.def(py::init<>()).def("sound_speed", &MaterialParams::sound_speed);
@@ -188,7 +190,7 @@ void bind_materials(py::module_& m) {
      "Projects trial elastic deformation gradients; returns (F_e, J_p).");
   m.def("yield_function", [](const MaterialParams& p, const DoubleArray& F) {
     return dim_of(F) == 2 ? yield_dim<2>(p, F) : yield_dim<3>(p, F);
-  }, py::arg("material"), py::arg("F"), "≤ 0 inside the yield surface, 0 on it.");
+  }, py::arg("material"), py::arg("F"), "≤ 0 inside the yield surface, 0 on it; −inf for an elastic law (no yield surface).");
   m.def("energy_density", [](const MaterialParams& p, const DoubleArray& F, const DoubleArray& Jp) {
     return dim_of(F) == 2 ? energy_dim<2>(p, F, Jp) : energy_dim<3>(p, F, Jp);
   }, py::arg("material"), py::arg("F"), py::arg("Jp"), "Elastic energy per rest volume ψ(F_e) of any material (J/m^d).");
@@ -201,7 +203,7 @@ void bind_materials(py::module_& m) {
     for (py::ssize_t i = 0; i < pressure.size(); ++i) w[i] = fluid_J_at_pressure(p, pressure.data()[i]);
     return out;
   }, py::arg("material"), py::arg("pressure"),
-     "The equation of state solved for J: the volume ratio at which a fluid carries `pressure` (Pa).");
+     "The equation of state solved for J: the volume ratio at which a fluid carries `pressure` (Pa); ValueError for a material that is not a fluid.");
   m.def("mix_params", [](const MaterialParams& mix, const std::vector<MaterialParams>& materials,
                          const std::vector<double>& c) {
     if (c.size() != static_cast<size_t>(kMaxPhases))

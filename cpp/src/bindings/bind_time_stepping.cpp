@@ -291,7 +291,7 @@ void bind_solver_dim(py::module_& m, const char* name) {
       .def("set_hydrostatic", [](S& s, const std::vector<Index>& rows, int material,
                                  const std::vector<double>& gravity, double surface_pressure) {
              const MaterialParams& m = s.materials().at(material);
-             if (m.kind != MaterialKind::Fluid || m.phases != 0)
+             if (!m.fluid() || m.phases != 0)
                throw py::value_error("set_hydrostatic: material " + std::to_string(material) +
                                      " is not a fluid");
              for (Index r : rows)

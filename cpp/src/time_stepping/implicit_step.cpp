@@ -28,7 +28,7 @@ void Solver<Dim>::stiff_coefficients(double dt, double theta) {
   std::vector<double> divergence(static_cast<size_t>(n), 0.0);
 #pragma omp parallel for schedule(static) if (parallel_rows(n))
   for (Index i = 0; i < n; ++i) {
-    if (materials_[p_.material[i]].kind != MaterialKind::Fluid) continue;
+    if (!materials_[p_.material[i]].fluid()) continue;
     double d = 0.0;
     for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s)
       d += wvel_[neighbors_.indices[s]].dot(pairs_.G[s]);
@@ -39,7 +39,7 @@ void Solver<Dim>::stiff_coefficients(double dt, double theta) {
     const MaterialParams& mat = materials_[p_.material[i]];
     const MaterialParams par = mat.phases > 0 ? mix_params(mat, materials_, p_.c[i]) : mat;
     double lambda = 0.0, mu = 0.0;
-    if (par.kind == MaterialKind::Fluid) {
+    if (par.fluid()) {
       // dσ = −p'(J) dJ I with dJ = J tr L Δt: λ_t = K J^{−γ} (Tait), where the fluid
       // carries pressure (a liquid without tension has no stiffness once it separates).
       const double Jr = (plastic_ || mixed_) ? p_.Jr[i] : 1.0;
@@ -49,20 +49,17 @@ void Solver<Dim>::stiff_coefficients(double dt, double theta) {
       // tr L(u*) < 0, and free where it expands. With "p > 0" alone a resting column's top
       // row, whose J crosses 1 by 1e-4, flipped between stiff and free and grew a slosh
       // from t = 2 s (Δt = 14 explicit limits).
-      const bool active = par.tension || fluid_pressure<Dim>(par, J) > 0.0 || divergence[i] < 0.0;
-      const double stiffness = active ? par.bulk_modulus * std::pow(J, -par.gamma) : 0.0;
+      const bool active = par.tension || fluid_pressure(par, J) > 0.0 || divergence[i] < 0.0;
+      const double stiffness = active ? tangent_moduli(par, J, 1.0).lambda : 0.0;
       // The share s of the pressure on the pair forces takes its share of the stiffness
       // (Gauss–Newton Hessian of the number-density energy: δP = s λ_t δS/S).
       const double s = params_.number_density ? nd_share_[i] : 0.0;
       lambda = (1.0 - s) * stiffness;
       if (s > 0.0) wnd_beta_[i] = theta * s * stiffness * p_.V[i] * p_.V[i] * nd_scale / nd_sum_[i];
-    } else if (par.kind == MaterialKind::Snow) {
-      const double h = snow_hardening(par, p_.Jp[i]);
-      lambda = h * par.lambda;
-      mu = h * par.mu;
     } else {
-      lambda = par.lambda;
-      mu = par.mu;
+      const Lame t = tangent_moduli(par, 1.0, p_.Jp[i]);
+      lambda = t.lambda;
+      mu = t.mu;
     }
     // τ = V [(Δt λ_t + ζ − 2μ_v/d) tr L I + (Δt μ_t + μ_v)(L + Lᵀ)]: the elastic increment
     // over the step and the viscous stress of material.hpp's cauchy_stress.
@@ -162,7 +159,7 @@ void Solver<Dim>::conserve_implicit_momentum() {
   // find it so (their neighbour lists are complete), and the projection's sums are global.
   const Index n = p_.size(), own = partition_.rows(n);
   std::vector<Index> label;
-  Index components = label_components(n, p_.kinematic, neighbors_, label);
+  Index components = label_components(n, p_.kinematic, neighbors_, label, pairs_.mirror.data());
   if (partition_.active() && partition_.components) components = partition_.components(label, components);
   std::vector<double> external(static_cast<size_t>(components), 0.0);
   for (Index i = 0; i < own; ++i) {

@@ -72,9 +72,9 @@ void Solver<Dim>::add_particles(const std::vector<Vec<Dim>>& x, const std::vecto
   if (!c.empty() && c.size() != x.size())
     throw std::invalid_argument("concentrations must have one row per particle");
   const MaterialParams& mat = materials_[material];
-  if (lagrangian && (mat.kind != MaterialKind::NeoHookean || mat.phases > 0))
+  if (lagrangian && (mat.flows() || mat.phases > 0))
     throw std::invalid_argument(std::string("formulation \"lagrangian\" is for elastic solids: the material must be "
-                                            "NeoHookean, got ") + material_model(mat.kind).name +
+                                            "a law that keeps its shape (NeoHookean), got ") + material_model(mat.kind).name +
                                 (mat.phases > 0 ? " mixture" : ""));
   if (lagrangian && params_.implicit)
     throw std::invalid_argument("formulation \"lagrangian\" needs time_integration \"explicit\"");
@@ -370,7 +370,7 @@ void Solver<Dim>::volume_pass() {
     // V = V0 det F = V0 J_e J_p J_r (J_p = J_r = 1 unless plastic or mixed).
     const double Jr = extended ? p_.Jr[i] : 1.0;
     double J = p_.F[i].determinant() * Jr;
-    if (mat.kind != MaterialKind::Fluid) {
+    if (!mat.fluid()) {
       p_.V[i] = p_.V0[i] * (extended ? J * p_.Jp[i] : J);
       continue;
     }
@@ -537,7 +537,7 @@ Vec<Dim> Solver<Dim>::ghost_velocity(Index g) const {
   const Index src = ghosts_.source[g];
   const Vec<Dim> v = ghosts_.velocity(g, p_.u[src]);
   const int o = ghosts_.obstacle(g);
-  if (patch_spin_.empty() || !rubs(o) || materials_[p_.material[src]].kind == MaterialKind::Fluid) return v;
+  if (patch_spin_.empty() || !rubs(o) || materials_[p_.material[src]].fluid()) return v;
   // the patch: a collider's, or the one face a wall image mirrors (none at edges, corners)
   int patch = o;
   if (o < 0) {
@@ -567,7 +567,7 @@ template <int Dim>
 Mat<Dim> Solver<Dim>::stress_F(Index i) const {
   // A number-density fluid's pressure follows its volume V = V0 J J_r (the blend of the
   // rate form kept in F with the configuration's J, volume_pass); F keeps the rate form.
-  if (!params_.number_density || materials_[p_.material[i]].kind != MaterialKind::Fluid) return p_.F[i];
+  if (!params_.number_density || !materials_[p_.material[i]].fluid()) return p_.F[i];
   const double Jr = (plastic_ || mixed_) ? p_.Jr[i] : 1.0;
   return root_d<Dim>(p_.V[i] / (p_.V0[i] * Jr)) * Mat<Dim>::Identity();
 }
@@ -629,7 +629,7 @@ void Solver<Dim>::stress_pass() {
 #pragma omp parallel for schedule(static) if (parallel_items(total))
     for (Index k = 0; k < total; ++k) {
       const Index src = k < n ? k : ghosts_.source[k - n];
-      wfluid_[k] = materials_[p_.material[src]].kind == MaterialKind::Fluid;
+      wfluid_[k] = materials_[p_.material[src]].fluid();
       if (!wfluid_[k]) continue;
       const double share = nd_share_[src] * (-wsigma_[k].trace() / Dim);
       wpair_[k] = share;
@@ -649,7 +649,7 @@ Mat<Dim> Solver<Dim>::sticky_shear_extrapolation(Index g, Index src) const {
   // linearly to the image (at −d) is then σ + 4μ sym2(Δ_t ⊗ n), Δ = (u − v_w)/d − L n
   // (tangential part), exact for a quadratic profile.
   const MaterialParams& mat = materials_[p_.material[src]];
-  if (!ghosts_.sticky[g] || mat.kind != MaterialKind::Fluid || !(mat.viscosity > 0.0)) return Mat<Dim>::Zero();
+  if (!ghosts_.sticky[g] || !mat.fluid() || !(mat.viscosity > 0.0)) return Mat<Dim>::Zero();
   const Vec<Dim> gap = p_.x[src] - ghosts_.x[g];
   const double two_d = gap.norm();
   if (!(two_d > 0.0)) return Mat<Dim>::Zero();
@@ -755,7 +755,7 @@ Vec<Dim> Solver<Dim>::constrain(Index i, Vec<Dim> v) const {
 
 template <int Dim>
 bool Solver<Dim>::pinnable(Index i) const {
-  return materials_[p_.material[i]].kind != MaterialKind::Fluid;
+  return !materials_[p_.material[i]].fluid();
 }
 
 template <int Dim>
@@ -965,7 +965,7 @@ void Solver<Dim>::deformation_pass(double dt) {
     wall_pull_[i] = pull;
     // F^{n+1} = (I + L Δt) F^n; fluids keep F volumetric.
     Mat<Dim> F = (I + dt * L) * p_.F[i];
-    if (materials_[p_.material[i]].kind == MaterialKind::Fluid)
+    if (materials_[p_.material[i]].fluid())
       F = root_d<Dim>(std::abs(F.determinant())) * I;
     p_.F[i] = F;
   }
@@ -1010,7 +1010,7 @@ void Solver<Dim>::shifting_velocities(double dt) {
   const double scale = dt > 0.0 ? D / dt / pow_d<Dim>(a) * inv_a : 0.0;
 #pragma omp parallel for schedule(static) if (parallel_rows(n))
   for (Index i = 0; i < n; ++i) {
-    if (p_.kinematic[i] || materials_[p_.material[i]].kind != MaterialKind::Fluid) continue;
+    if (p_.kinematic[i] || !materials_[p_.material[i]].fluid()) continue;
     double sum = 0.0;
     Vec<Dim> first = Vec<Dim>::Zero(), grad_c = Vec<Dim>::Zero();
     for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
@@ -1127,7 +1127,7 @@ void Solver<Dim>::advection_pass(double dt) {
   // periods (α_b = 0.995) and gained 78 % without blending; with u + δ it keeps 99.7 %.
   const bool own = params_.conservative;
   // The projections act per connected component of this step's neighbor graph.
-  Index components = own ? label_components(n, p_.kinematic, neighbors_, component_) : 0;
+  Index components = own ? label_components(n, p_.kinematic, neighbors_, component_, pairs_.mirror.data()) : 0;
   // A body split over the pieces of a distributed run is one component (partition.hpp).
   if (own && partition_.active() && partition_.components)
     components = partition_.components(component_, components);
@@ -1148,7 +1148,7 @@ void Solver<Dim>::advection_pass(double dt) {
       // the positions, so the drift would be work their pressure does not see (a resting
       // column's pressure ended 2.2 % off hydrostatic with it, 0.50 % without).
       const bool still = p_.kinematic[i] ||
-                         (params_.number_density && materials_[p_.material[i]].kind == MaterialKind::Fluid);
+                         (params_.number_density && materials_[p_.material[i]].fluid());
       drift_[i] = still ? Vec<Dim>::Zero() : Vec<Dim>(uh_[i] - p_.u[i]);
     }
     remove_drift_torque<Dim>(p_.u, p_.m, component_, components, drift_, partition_);

@@ -1,4 +1,4 @@
-// Return mappings (return_mapping.hpp) of Snow, Sand (with and without cohesion and
+// Return mappings (the laws of laws/, dispatched by return_mapping.hpp) of Snow, Sand (with and without cohesion and
 // volume correction) and von Mises, 2D and 3D, over random trial states around the
 // yield surface plus degenerate and inverted F_e:
 //  - the result lies on or inside the yield surface (yield_function ≤ tol);
@@ -51,14 +51,14 @@ void run(const char* name, const MaterialParams& p, std::mt19937& rng, double am
     const Mat<Dim> F0 = F;
     const double Jp0 = Jp;
     const double f0 = yield_function<Dim>(p, F0);
-    const double e0 = plastic_energy_density<Dim>(p, F0, Jp0);
+    const double e0 = energy_density<Dim>(p, F0, Jp0);
     return_mapping<Dim>(p, 1e-4, F, Jp);
     CHECK(F.allFinite() && std::isfinite(Jp) && Jp > 0.0);
     const double f1 = yield_function<Dim>(p, F);
     CHECK_MSG(f1 <= 1e-9 * stress_scale, format("yield f = %g after projection", f1));
     // Energy at the trial hardening (the projection's own statement; snow's hardening
     // then changes with J_p, which is a material law, not the projection).
-    const double e1 = plastic_energy_density<Dim>(p, F, Jp0);
+    const double e1 = energy_density<Dim>(p, F, Jp0);
     bool two_sided = false;
     if (p.kind == MaterialKind::Snow) {
       const Svd<Dim> s0 = signed_svd(F0);

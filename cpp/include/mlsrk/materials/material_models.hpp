@@ -3,9 +3,9 @@
 // row names a model (the Python class and the scene files' `type`), the paper it comes
 // from, its parameters as the user gives them (unit, range, default), how they become the
 // core's MaterialParams, and whether Fluid phases may join a mixture of it. The Python
-// material classes are generated from this table (python/mlsrk/materials.py); the stress,
-// energy and sound speed of each kind are in material.hpp, the return maps in
-// return_mapping.hpp.
+// material classes are generated from this table (python/mlsrk/materials.py); the physics
+// of each kind (stress, energy, sound speed, return map) is its law in laws/
+// (material_laws.hpp).
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -216,7 +216,7 @@ inline const MaterialModel& material_model(MaterialKind kind) {
 // kind if it is of that kind, or a Fluid phase where the model allows fluid phases (a fluid
 // phase enters as a solid without shear modulus or strength, mixture.hpp).
 inline bool may_join_mixture(MaterialKind mixture, MaterialKind phase) {
-  return phase == mixture || (phase == MaterialKind::Fluid && material_model(mixture).fluid_phases);
+  return phase == mixture || (is_fluid(phase) && material_model(mixture).fluid_phases);
 }
 
 // Checks every value against its range, then the model's own check; throws

@@ -58,7 +58,7 @@ inline double mix_value(MixRule rule, const double* q, const double* c, int k) {
 
 // Phase material m seen as a phase of a mixture of kind `kind` (see the header comment).
 inline MaterialParams phase_as(const MaterialParams& m, MaterialKind kind) {
-  if (m.kind == kind || m.kind != MaterialKind::Fluid) return m;
+  if (m.kind == kind || !m.fluid()) return m;
   MaterialParams out = m;
   out.kind = kind;
   out.mu = 0.0;
