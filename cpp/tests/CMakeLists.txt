@@ -12,8 +12,10 @@ set(MLSRK_CPP_TESTS
   materials/test_svd
   materials/test_return_mapping
   materials/test_material_models
+  materials/test_material_laws
   phase_field/test_phase_field
   time_stepping/test_solver_params
+  time_stepping/test_connected_components
 )
 foreach(path IN LISTS MLSRK_CPP_TESTS)
   get_filename_component(name ${path} NAME)

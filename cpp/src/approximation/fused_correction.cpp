@@ -2,6 +2,7 @@
 #include "mlsrk/core/parallel.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <vector>
 
 namespace mlsrk {
@@ -105,6 +106,53 @@ inline void kernel_rows(RowBuffer<Dim>& buf, int padded, double inv_a) {
   }
 }
 
+// mirror[s] for every entry s of the first `rows` rows (step 5 of correct_and_tabulate).
+void fill_mirrors(const NeighborList& list, Index rows, std::int64_t* mirror,
+                  std::vector<std::vector<Index>>& cursors) {
+#pragma omp parallel if (parallel_rows(rows))
+  {
+    const ThreadBlock block(rows);
+#pragma omp single
+    if (cursors.size() < static_cast<size_t>(block.threads)) cursors.resize(static_cast<size_t>(block.threads));
+    // (the single's barrier: every thread sees the resized list)
+    const Index q0 = block.begin, q1 = block.end;
+    // The rows j this block's entries meet, as a window [lo, hi] of cursors (−1: not
+    // started); neighbours lie a few cell rows away in the cell-ordered storage.
+    Index lo = rows, hi = -1;
+    for (Index s = list.offsets[q0]; s < list.offsets[q1]; ++s) {
+      const Index j = list.indices[s];
+      if (j < rows) {
+        lo = std::min(lo, j);
+        hi = std::max(hi, j);
+      }
+    }
+    std::vector<Index>& cursor = cursors[static_cast<size_t>(block.thread)];
+    cursor.assign(static_cast<size_t>(std::max<Index>(hi - lo + 1, 0)), -1);
+    for (Index q = q0; q < q1; ++q)
+      for (Index s = list.offsets[q]; s < list.offsets[q + 1]; ++s) {
+        const Index j = list.indices[s];
+        if (j >= rows) {
+          mirror[s] = -1;
+          continue;
+        }
+        Index& t = cursor[static_cast<size_t>(j - lo)];
+        if (t < 0) {  // row j's first entry at or past q0: most rows start there
+          const auto first = list.indices.begin() + list.offsets[j];
+          const auto last = list.indices.begin() + list.offsets[j + 1];
+          t = first == last || *first >= q0
+                  ? list.offsets[j]
+                  : list.offsets[j] + (std::lower_bound(first, last, static_cast<std::int32_t>(q0)) - first);
+        }
+        if (t < list.offsets[j + 1] && list.indices[t] == q) {
+          mirror[s] = t;
+          ++t;
+        } else {
+          mirror[s] = mirror_entry(list, rows, q, j);
+        }
+      }
+  }
+}
+
 }  // namespace
 
 template <int Dim>
@@ -196,29 +244,17 @@ void correct_and_tabulate(const CorrectionParams& p, const PeriodicBox<Dim>& box
       }
     }
   }
-  // 5. Mirrored entries: the transpose of the (symmetric, sorted) list by a cursor per row:
-  //    visiting rows q in increasing order, the entries (j, q) of row j come up in their
-  //    storage order, so entry (q, j) mirrors the next unclaimed entry of row j. One
-  //    sequential O(nnz) sweep with local accesses; a bisection per entry, parallel, cost
-  //    about 10× more here (a dependent cache miss per step). A list that is not symmetric
-  //    falls back to the bisection for the entries where the cursor does not point at q.
-  std::vector<Index>& cursor = table.scratch;
-  cursor.assign(list.offsets.begin(), list.offsets.begin() + rows);
-  for (Index q = 0; q < rows; ++q)
-    for (Index s = list.offsets[q]; s < list.offsets[q + 1]; ++s) {
-      const Index j = list.indices[s];
-      if (j >= rows) {
-        table.mirror[s] = -1;
-        continue;
-      }
-      const Index t = cursor[j];
-      if (t < list.offsets[j + 1] && list.indices[t] == q) {
-        table.mirror[s] = t;
-        ++cursor[j];
-      } else {
-        table.mirror[s] = mirror_entry(list, rows, q, j);
-      }
-    }
+  // 5. Mirrored entries: the transpose of the sorted list by a cursor per row: visiting
+  //    rows q in increasing order, the entries (j, q) of a symmetric list's row j come up
+  //    in their storage order, so entry (q, j) mirrors the next entry of row j. One
+  //    O(nnz) sweep with local accesses; a bisection per entry cost about 10× more here
+  //    (a dependent cache miss per step). In parallel, each thread sweeps a static block
+  //    of rows [q0, q1) with cursors of its own, each started where row j's entries
+  //    reach q0 (a bisection, once per row j the block meets). Where a cursor does not
+  //    point at q (a list that is not symmetric) the entry falls back to the bisection.
+  //    Either way mirror[s] is the position of q in row j, or −1: the same for any
+  //    thread count.
+  fill_mirrors(list, rows, table.mirror.data(), table.cursors);
 }
 
 template void correct_and_tabulate<2>(const CorrectionParams&, const PeriodicBox<2>&, const Vec<2>*,

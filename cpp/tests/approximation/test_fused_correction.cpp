@@ -106,6 +106,31 @@ void check_fused(double eps, bool corrected, bool periodic) {
   CHECK(same_bits(t1.N, t2.N));
   CHECK(same_bits(t1.G, t2.G));
   CHECK(same_bits(t1.mirror, t2.mirror));
+  // A list that is not symmetric (every 7th entry of the even rows dropped): each mirror is
+  // still the position of q in row j, or −1, for 1 to 3 threads (the blocked cursors).
+  NeighborList one_sided;
+  one_sided.offsets.push_back(0);
+  for (Index q = 0; q < n; ++q) {
+    for (Index s = list.offsets[q]; s < list.offsets[q + 1]; ++s)
+      if (q % 2 || (s - list.offsets[q]) % 7 != 3) one_sided.indices.push_back(list.indices[s]);
+    one_sided.offsets.push_back(static_cast<Index>(one_sided.indices.size()));
+  }
+  for (int threads = 1; threads <= 3; ++threads) {
+    omp_set_num_threads(threads);
+    CorrectionCache<Dim> c3;
+    PairTable<Dim> t3;
+    correct_and_tabulate<Dim>(cp, box, set.x.data(), set.V.data(), n, one_sided, corrected, c3, t3);
+    long wrong = 0, missing = 0;
+    for (Index q = 0; q < n; ++q)
+      for (Index s = one_sided.offsets[q]; s < one_sided.offsets[q + 1]; ++s) {
+        const std::int64_t expected = mirror_entry(one_sided, n, q, one_sided.indices[s]);
+        wrong += t3.mirror[s] != expected;
+        missing += expected < 0;
+      }
+    CHECK(wrong == 0);
+    CHECK(missing > 0);
+  }
+  omp_set_num_threads(2);
 #endif
 }
 

@@ -28,11 +28,12 @@ struct PairTable {
   std::vector<double> N;           // N_j(x_q), one per entry
   std::vector<Vec<Dim>> G;         // corrected ∇N_j(x_q)
   std::vector<std::int64_t> mirror;  // entry (j, q) for entry (q, j); −1 if j has no row
-  std::vector<std::int64_t> scratch;  // work space of correct_and_tabulate, kept between steps
   // The kernel value Φ((x_j − x_q)/a) per entry, filled by correct_and_tabulate only when
   // keep_kernel is set (the velocity filter's pair weights read it; 8 bytes per entry).
   bool keep_kernel = false;
   std::vector<double> phi;
+  // Per-thread cursors of the mirror sweep (fused_correction.cpp), kept between steps.
+  std::vector<std::vector<std::int64_t>> cursors;
 };
 
 // Sorts every row of the list by neighbor index (in parallel; deterministic), so that

@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "mlsrk/core/parallel.hpp"
 #include "mlsrk/core/types.hpp"
 #include "mlsrk/time_stepping/partition.hpp"
 
@@ -46,6 +47,7 @@ void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<doubl
     mx[c] /= mass[c];  // center x̄_C
   }
   if (!angular) {
+#pragma omp parallel for schedule(static) if (parallel_items(static_cast<Index>(n)))
     for (size_t i = 0; i < n; ++i)
       if (label[i] >= 0) du[i] -= p[label[i]];
     return;
@@ -61,6 +63,7 @@ void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<doubl
     }
     sum_over_pieces(part, torque, inertia);
     for (size_t c = 0; c < k; ++c) torque[c] = inertia[c] > 0.0 ? torque[c] / inertia[c] : 0.0;
+#pragma omp parallel for schedule(static) if (parallel_items(static_cast<Index>(n)))
     for (size_t i = 0; i < n; ++i) {
       const Index c = label[i];
       if (c < 0) continue;
@@ -80,7 +83,9 @@ void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<doubl
     sum_over_pieces(part, torque, inertia);
     // A component on a line (or a single particle) has a singular inertia: solve in the
     // least-squares sense.
+#pragma omp parallel for schedule(static) if (parallel_rows(static_cast<Index>(k)))
     for (size_t c = 0; c < k; ++c) torque[c] = inertia[c].completeOrthogonalDecomposition().solve(torque[c]);
+#pragma omp parallel for schedule(static) if (parallel_items(static_cast<Index>(n)))
     for (size_t i = 0; i < n; ++i) {
       const Index c = label[i];
       if (c < 0) continue;
@@ -94,7 +99,8 @@ void remove_net_momentum(const std::vector<Vec<Dim>>& x, const std::vector<doubl
 // component C (in 2D λ_C R u_i, R the quarter turn), with b_C the least-squares solution of
 // Σ_C m (b × u_i) × u_i = −K b = −Σ_C m δ_i × u_i, K = Σ_C m (|u|² I − u uᵀ), makes that
 // rate zero per component. The drift does not touch the velocities, so Σ m u is not
-// affected. Serial sums in storage order.
+// affected. Serial sums in storage order (the same bits for any thread count); the
+// per-particle updates and the per-component solves run in parallel.
 template <int Dim>
 void remove_drift_torque(const std::vector<Vec<Dim>>& u, const std::vector<double>& m,
                          const std::vector<Index>& label, Index components,
@@ -112,6 +118,7 @@ void remove_drift_torque(const std::vector<Vec<Dim>>& u, const std::vector<doubl
     sum_over_pieces(part, torque, K);
     // (λ R u) × u = −λ |u|², R u = (−u_y, u_x)
     for (size_t c = 0; c < k; ++c) torque[c] = K[c] > 0.0 ? -torque[c] / K[c] : 0.0;
+#pragma omp parallel for schedule(static) if (parallel_items(static_cast<Index>(n)))
     for (size_t i = 0; i < n; ++i) {
       const Index c = label[i];
       if (c >= 0) drift[i] -= torque[c] * Vec<2>(-u[i][1], u[i][0]);
@@ -127,7 +134,9 @@ void remove_drift_torque(const std::vector<Vec<Dim>>& u, const std::vector<doubl
     }
     sum_over_pieces(part, torque, K);
     // Σ m (δ − b × u) × u = T − Σ m (b × u) × u = T + K b = 0
+#pragma omp parallel for schedule(static) if (parallel_rows(static_cast<Index>(k)))
     for (size_t c = 0; c < k; ++c) torque[c] = K[c].completeOrthogonalDecomposition().solve(Vec<3>(-torque[c]));
+#pragma omp parallel for schedule(static) if (parallel_items(static_cast<Index>(n)))
     for (size_t i = 0; i < n; ++i) {
       const Index c = label[i];
       if (c >= 0) drift[i] -= torque[c].cross(u[i]);
