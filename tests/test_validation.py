@@ -31,6 +31,22 @@ def test_taylor_green_follows_the_analytic_vortex():
     assert abs(r["decay_rate"] / r["decay_rate_exact"] - 1.0) < 0.05
 
 
+def test_taylor_green_with_the_rate_form_pressure_is_accurate():
+    """The README's advice for flows without a free surface at rest: fluid_pressure =
+    "galerkin" (the pair filter on). 32² to t = 1 (~1.5 s). Measured: L1 = 0.00715 (the
+    number-density default: 0.025), L∞ = 0.0184, KE 1.6 % above exp(2bt), decay rate 0.8 %
+    slow; at 64² and t = 2 L1 0.0035 against the default's 0.039 (benchmarks/RESULTS.md,
+    "Taylor–Green at 64², t = 2"). Tolerances: L1 and L∞ about 1.3×, KE within 3 %, rate
+    within 2 %."""
+    r = taylor_green(32, t_end=1.0, threads=1, fluid_pressure="galerkin")
+    print(f"L1={r['l1_t1']:.5f} Linf={r['linf_t1']:.4f} KE/KE_exact={r['kinetic_energy_ratio_t_end']:.4f} "
+          f"rate/exact={r['decay_rate'] / r['decay_rate_exact']:.4f}")
+    assert not r["diverged"]
+    assert r["l1_t1"] < 0.0093 and r["linf_t1"] < 0.024
+    assert abs(r["kinetic_energy_ratio_t_end"] - 1.0) < 0.03
+    assert abs(r["decay_rate"] / r["decay_rate_exact"] - 1.0) < 0.02
+
+
 @pytest.mark.parametrize("blending", [0.98, 1.0])
 def test_poiseuille_start_up_follows_the_series_solution_and_converges(blending):
     """Morris et al. (1997)'s start-up of plane Poiseuille flow (Re = 1.25, sticky walls)
