@@ -19,3 +19,12 @@ def test_dam_break_front_follows_martin_moyce(dim, cells):
     assert r["error"] < 0.35
     assert np.all(np.diff(Z) > -0.05), "the front must not move back"
     assert 3.0 < Z[-1] < 4.5
+
+
+def test_a_run_shorter_than_the_first_reference_point_reports_nan():
+    # Martin & Moyce's first point is at T ≈ 0.4: a throughput run to T = 0.1 has no error
+    # to report (it raised a bare numpy ValueError), but its front and counts are there.
+    r = dam_break(2, 6, t_end=0.1)
+    assert np.isnan(r["error"]) and np.isnan(r["max_error"])
+    assert r["T_ref"] == [] and r["steps"] > 0 and len(r["Z"]) == 3
+    assert r["error_metric"].endswith("T<=0.1")

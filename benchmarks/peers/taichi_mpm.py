@@ -25,8 +25,10 @@ import numpy as np  # noqa: E402
 from _case import CASES, G, emit, missing, parse_args, set_thread_env  # noqa: E402
 
 
-def dam_break(ti, case, N: int, threads: int, cfl: float = 0.4, precision: str = "f32") -> dict:
-    """The dam break in 2D (x, height) or 3D (x, depth, height), gravity on the last axis."""
+def dam_break(ti, case, N: int, threads: int, cfl: float = 0.4, precision: str = "f32",
+              t_end_T: float | None = None) -> dict:
+    """The dam break in 2D (x, height) or 3D (x, depth, height), gravity on the last axis.
+    t_end_T: stop at that dimensionless time T (default: the case's end) — a throughput run."""
     dim = case.dim
     real = ti.f32 if precision == "f32" else ti.f64
     npreal = np.float32 if precision == "f32" else np.float64
@@ -138,6 +140,8 @@ def dam_break(ti, case, N: int, threads: int, cfl: float = 0.4, precision: str =
     ti.sync()
 
     T_out = case.T_out()
+    if t_end_T is not None:
+        T_out = T_out[T_out <= float(t_end_T) + 1e-12]
     ts = case.t_scale()
     Z, steps, t = [], 0, 0.0
     dts = []

@@ -19,7 +19,8 @@ def dam_break(dim: int = 2, cells: int = 20, *, a: float = 0.1, t_end: float = 3
     The tank is 5a long (x) and 2.5a high; in 3D the column spans a depth of a (y) with slip
     walls, and the front is measured on the mid-plane. Returns a dict with the front
     history (T, Z), the reference, the errors (rms and max of Z_sim − Z_ref at the
-    reference times with 0 < T ≤ t_end), particles, steps and wall seconds (and the
+    reference times with 0 < T ≤ t_end; NaN for a run that ends before the first, T ≈ 0.4),
+    particles, steps and wall seconds (and the
     Simulation itself under "sim" with return_sim=True)."""
     g = 9.81
     dx = a / cells
@@ -56,11 +57,14 @@ def dam_break(dim: int = 2, cells: int = 20, *, a: float = 0.1, t_end: float = 3
     sel = (T_ref > 0) & (T_ref <= t_end + 1e-9)
     Z_sim_at_ref = np.interp(T_ref[sel], T_out, Z_out)
     diff = Z_sim_at_ref - Z_ref[sel]
+    # Martin & Moyce's first point is at T ≈ 0.4: a shorter run has no error to report.
+    rms = float(np.sqrt(np.mean(diff ** 2))) if diff.size else float("nan")
+    worst = float(np.max(np.abs(diff))) if diff.size else float("nan")
     return {
         "case": "dam_break", "dim": dim, "cells": cells, "particles": sim.num_particles,
         "steps": sim.steps, "threads": sim.threads, "wall_seconds": wall,
-        "error_metric": "rms(Z - Z_ref), T<=3", "error": float(np.sqrt(np.mean(diff ** 2))),
-        "max_error": float(np.max(np.abs(diff))), "T": T_out.tolist(), "Z": Z_out.tolist(),
+        "error_metric": f"rms(Z - Z_ref), T<={t_end:g}", "error": rms,
+        "max_error": worst, "T": T_out.tolist(), "Z": Z_out.tolist(),
         "T_ref": T_ref[sel].tolist(), "Z_ref": Z_ref[sel].tolist(),
         "timings": sim.timings,
         **({"sim": sim} if return_sim else {}),
