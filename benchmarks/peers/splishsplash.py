@@ -1,13 +1,28 @@
-"""SPlisHSPlasH (pip install pysplishsplash) in its 2D mode, WCSPH (Becker & Teschner 2007)
-or DFSPH (Bender & Koschier 2015), on a generated scene matching the case.
+"""SPlisHSPlasH (pip install pysplishsplash) in 2D (its sim2D mode) or 3D, WCSPH (Becker &
+Teschner 2007) or DFSPH (Bender & Koschier 2015), on a generated scene matching the case.
 
-Scene: particle radius r = Δx/2, the column sampled as N × 2N particles with centres Δx/2
-from the walls, the tank a static inverted UnitBox wall with the Bender et al. (2019)
-volume-map boundary (SPlisHSPlasH's default). WCSPH uses the same Tait EOS as mlsrk
-(stiffness K/γ, exponent 7, c = 10 v_ff) with the step capped at cfl·Δx/c; DFSPH is
-incompressible (divergence-free + density solver, max density error 0.1 %), its step
-from SPlisHSPlasH's own CFL. Both use SPlisHSPlasH's standard viscosity at ν = 1e-4 m²/s
-(Re = √(ga)·a/ν ≈ 1000; its 2D scene's 0.01 would make Re ≈ 10 at a = 0.1 m).
+Scene: particle radius r = Δx/2, the column sampled as N × 2N (× N) particles with centres
+Δx/2 from the case's walls, the tank a static inverted UnitBox wall with the Bender et al.
+(2019) volume-map boundary (SPlisHSPlasH's default).
+
+In 3D that boundary over-counts near its surface: a particle Δx/2 from a flat mesh wall
+gets about 2.5 ρ0 at rest (ρ0 at about 1.2Δx; SPlisHSPlasH's own DamBreakModel starts
+the fluid 2Δx from its walls), 3.1–3.2 ρ0 on edges and corners, which threw the column
+to the far wall within T < 0.15. So in 3D the mesh box is one Δx larger on every side
+than the case's tank (`--option wall_offset=…`, in Δx): no particle then starts above
+1.1 ρ0, the fluid starts 3r from the mesh as in SPlisHSPlasH's 2D DamBreak, it settles
+onto the case's walls (x, y, z ≥ −0.005a), and the front is measured from x = 0 as before.
+Its volume map counts cells over the grid SPlisHSPlasH builds, the box padded by 8
+supports a side; sized on the box alone (as in 2D) it had 3 cells across the padded
+depth at N = 6, and boundary volumes well past one support from the walls. The 2D scene
+keeps both as they were (there the boundary adds nothing at Δx/2).
+
+WCSPH uses the same Tait EOS as mlsrk (stiffness K/γ, exponent 7, c = 10 v_ff) with the
+step capped at cfl·Δx/c; DFSPH is incompressible (divergence-free + density solver, max
+density error 0.1 %), its step from SPlisHSPlasH's own CFL. Both use SPlisHSPlasH's
+standard viscosity at ν = 1e-4 m²/s (Re = √(ga)·a/ν ≈ 1000; its 2D scene's 0.01 would
+make Re ≈ 10 at a = 0.1 m), set in the material's "Standard viscosity" block (a bare
+"viscosity" key is ignored and left SPlisHSPlasH's default 0.01 in runs before this).
 
 Scale: by default the scene is the Froude-similar problem 10× larger (a = 1 m, c and
 times × √10, ν × 10^1.5), which leaves Z(T) of an inviscid flow unchanged. At a = 0.1 m
@@ -48,8 +63,15 @@ def system_gl_dispatch() -> str | None:
     return None
 
 
+# SPlisHSPlasH 2.19 pads a volume map's grid by 8 kernel supports around the mesh on every
+# side (its log: "Domain - min/max"), so mapResolution counts cells over that padded box.
+MAP_PAD_SUPPORTS = 8.0
+
+
 def scene(case, N: int, method: str, cfl: float, viscosity: float, models: str,
-          t_stop: float, map_cell: float = 2.0) -> dict:
+          t_stop: float, map_cell: float = 2.0, wall_offset: float = 1.0) -> dict:
+    """wall_offset (3D only): the tank's mesh walls sit this many Δx outside the case's
+    walls (see the module docstring); map_cell: volume-map cell size in Δx."""
     a, L, H = case.a, case.length, case.height
     dim = case.dim
     D = getattr(case, "depth", 1.0)  # SPlisHSPlasH is y-up: its z is the case's depth
@@ -67,17 +89,29 @@ def scene(case, N: int, method: str, cfl: float, viscosity: float, models: str,
         conf.update({"cflMethod": 1, "cflFactor": 1.0, "cflMaxTimeStepSize": 0.005,
                      "DFSPH": {"minIterations": 2, "maxIterations": 100, "maxError": 0.1,
                                "maxIterationsV": 100, "maxErrorV": 0.1, "enableDivergenceSolver": True}})
-    # volume-map cells of one kernel support (4r = 2Δx), as in SPlisHSPlasH's own scenes
-    cells = [int(np.ceil(L / (map_cell * dx))), int(np.ceil(H / (map_cell * dx))),
-             1 if dim == 2 else int(np.ceil(D / (map_cell * dx)))]
-    zc, zs = (0.0, 1.0) if dim == 2 else (D / 2, D)
+    if dim == 2:
+        # volume-map cells of one kernel support (4r = 2Δx) over the tank itself
+        size = [L, H, 1.0]
+        cells = [int(np.ceil(L / (map_cell * dx))), int(np.ceil(H / (map_cell * dx))), 1]
+    else:
+        # 3D: the walls of the mesh box move out by wall_offset·Δx on every side (the fluid
+        # stays on the lattice (i + ½)Δx of the case), and the map's cells are map_cell·Δx
+        # (one support at the default) over the grid SPlisHSPlasH really builds: the box
+        # plus its padding of 8 supports a side.
+        off = wall_offset * dx
+        size = [L + 2 * off, H + 2 * off, D + 2 * off]
+        pad = 2.0 * MAP_PAD_SUPPORTS * 4.0 * r
+        cells = [int(np.ceil((s + pad) / (map_cell * dx))) for s in size]
+    zc = 0.0 if dim == 2 else D / 2
     z0, z1 = (-0.5, 0.5) if dim == 2 else (-r, D + r)
     return {
         "Configuration": conf,
-        "Materials": [{"id": "Fluid", "density0": case.rho0, "viscosityMethod": 1, "viscosity": viscosity,
-                       "vorticityMethod": 0}],
+        # the viscosity goes in the method's own block: a bare "viscosity" key is ignored
+        # (SPlisHSPlasH then runs at its default 0.01 m²/s)
+        "Materials": [{"id": "Fluid", "density0": case.rho0, "viscosityMethod": 1,
+                       "Standard viscosity": {"viscosity": viscosity}, "vorticityMethod": 0}],
         "RigidBodies": [{"geometryFile": os.path.join(models, "UnitBox.obj"),
-                         "translation": [L / 2, H / 2, zc], "scale": [L, H, zs], "isDynamic": False,
+                         "translation": [L / 2, H / 2, zc], "scale": size, "isDynamic": False,
                          "isWall": True, "mapInvert": True, "mapThickness": 0.0, "mapResolution": cells}],
         # SPlisHSPlasH samples a block at start + 2r(i + 1): this start/end gives centres
         # (i + ½)Δx, i = 0..N−1 (and 0..2N−1).
@@ -87,7 +121,7 @@ def scene(case, N: int, method: str, cfl: float, viscosity: float, models: str,
 
 
 def dam_break(case_name: str, N: int, threads: int, method: str, cfl: float = 0.4, viscosity: float = 1e-4,
-              map_cell: float = 2.0, scale: float = 10.0) -> dict:
+              map_cell: float = 2.0, scale: float = 10.0, wall_offset: float = 1.0) -> dict:
     """viscosity: SPlisHSPlasH's standard viscosity, a kinematic ν (m²/s) at the case's
     size; scale: run the Froude-similar problem with every length × scale (times and
     speeds × √scale, ν × scale^1.5), so Z(T) is unchanged."""
@@ -111,7 +145,8 @@ def dam_break(case_name: str, N: int, threads: int, method: str, cfl: float = 0.
     work = tempfile.mkdtemp(prefix=f"splash_{method}_{N}_")
     spath = os.path.abspath(os.path.join(work, "scene.json"))
     with open(spath, "w") as f:
-        json.dump(scene(case, N, method, cfl, viscosity_run, models, t_out[-1] + 1e-6, map_cell), f, indent=1)
+        sc = scene(case, N, method, cfl, viscosity_run, models, t_out[-1] + 1e-6, map_cell, wall_offset)
+        json.dump(sc, f, indent=1)
 
     base = sph.Exec.SimulatorBase()
     base.init(useGui=False, outputDir=os.path.join(work, "out"), sceneFile=spath)
@@ -159,7 +194,9 @@ def dam_break(case_name: str, N: int, threads: int, method: str, cfl: float = 0.
            "setup_seconds": setup, "dt_units": "of the scaled run (x 1/sqrt(scale) for a = 0.1 m)",
            "dt": float(np.mean(state["dts"])), "dt_min": float(np.min(state["dts"])),
            "dt_max": float(np.max(state["dts"])), "cfl": cfl if method == "wcsph" else "SPlisHSPlasH CFL 1.0",
-           "viscosity": viscosity, "scale": scale, "map_cell_dx": map_cell, "precision": "f32 (wheel's Real)",
+           "viscosity": viscosity, "scale": scale, "map_cell_dx": map_cell,
+           "map_resolution": sc["RigidBodies"][0]["mapResolution"],
+           "wall_offset_dx": wall_offset if dim == 3 else 0.0, "precision": "f32 (wheel's Real)",
            "eos": ("Tait p = K/gamma((rho/rho0)^7 - 1)" if method == "wcsph" else "incompressible (DFSPH)"),
            "version": sph_version(), "scene": spath}
     rec.update(case.error(state["T"], state["Z"]))
