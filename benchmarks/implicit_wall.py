@@ -34,11 +34,15 @@ CONFIGS = {
         ("implicit", "mlsrk_self.py", 20, None, {"time_integration": "implicit"}),
         ("implicit cfl 0.2", "mlsrk_self.py", 20, None, {"time_integration": "implicit", "cfl": 0.2}),
         ("implicit cfl 0.2", "mlsrk_self.py", 10, None, {"time_integration": "implicit", "cfl": 0.2})],
-    # 3D without DFSPH: its 3D runs let particles escape the tank (error 2.9 at 10 cells,
-    # status particles_escaped in out/dam_break_3d_peers.json)
-    3: [("explicit", "mlsrk_self.py", 8, None, {}),
+    # 3D DFSPH since its scene keeps the fluid 3r from the mesh walls (peers/splishsplash.py)
+    3: [("dfsph", "splishsplash.py", 14, "dfsph", {}),
+        ("dfsph", "splishsplash.py", 10, "dfsph", {}),
+        ("explicit", "mlsrk_self.py", 8, None, {}),
         ("explicit", "mlsrk_self.py", 10, None, {}),
+        ("implicit", "mlsrk_self.py", 6, None, {"time_integration": "implicit"}),
+        ("implicit", "mlsrk_self.py", 8, None, {"time_integration": "implicit"}),
         ("implicit", "mlsrk_self.py", 10, None, {"time_integration": "implicit"}),
+        ("implicit cfl 0.2", "mlsrk_self.py", 8, None, {"time_integration": "implicit", "cfl": 0.2}),
         ("implicit cfl 0.2", "mlsrk_self.py", 10, None, {"time_integration": "implicit", "cfl": 0.2})],
 }
 

@@ -60,10 +60,14 @@ def worker(args):
     rec = {"particles": sim.num_particles, "steps": steps, "wall_seconds": wall, "cpu_seconds": cpu,
            "build_seconds": t_build, "load_average": _os.getloadavg()[0]}
     s = getattr(sim._solver, "stats", None)
+    rec["timings"] = dict(sim.timings)  # seconds per pass over the run (a process's own passes below)
     if s is not None:
         from mpi4py import MPI
-        # per process: the halo rows and bytes one step copies in, and its own rows
-        rec["per_process"] = comm.gather({k: v for k, v in s.items()}, root=0)
+        # per process: the halo rows and bytes one step copies in, and its own rows; the
+        # seconds of each core pass on its own piece
+        mine = {k: v for k, v in s.items()}
+        mine["pass_seconds"] = dict(sim.timings)
+        rec["per_process"] = comm.gather(mine, root=0)
         if comm.Get_rank() != 0:
             return
     print(json.dumps(rec), flush=True)
@@ -154,6 +158,7 @@ def main():
                                 "steps": r["steps"], "threads": 1, "processes": P,
                                 "wall_seconds": r["wall_seconds"], "seconds_per_step":
                                 r["wall_seconds"] / r["steps"], "detail": r.get("per_process"),
+                                "timings": r.get("timings"),
                                 "cpu_share": r.get("cpu_share"), "load_average": r["load_average"],
                                 "work_seconds_per_step": r["work_seconds_per_step"],
                                 "commit": revision()})
