@@ -264,3 +264,47 @@ def test_runaway_names_the_fastest_global_id(mpi):
     print("\n".join(lines))
     assert len(lines) == 2
     assert all("ran away at step 1" in ln and "ids 7 (" in ln for ln in lines)
+
+
+_COMPONENTS_CODE = r'''
+import numpy as np
+from mpi4py import MPI
+from mlsrk._components import global_components
+comm = MPI.COMM_WORLD
+P, rank = comm.Get_size(), comm.Get_rank()
+rng = np.random.default_rng(1234)  # the same draws on every process
+bad = 0
+for case in range(300):
+    n_own = rng.integers(0, 6, size=P)             # owned rows per process (ids in rank order)
+    start = np.concatenate([[0], np.cumsum(n_own)])
+    kinematic = rng.random(start[-1]) < 0.3         # a row property: the same on every copy
+    send = [[np.flatnonzero(rng.random(n_own[r]) < 0.5) for s in range(P)] for r in range(P)]
+    for r in range(P):
+        send[r][r] = np.empty(0, np.int64)
+    split = rng.random(P) < 0.15                    # this process's rows form two components
+    # local rows: owned, then the halo from each other process in rank order
+    ids = np.concatenate([np.arange(start[rank], start[rank + 1])] +
+                         [start[s] + send[s][rank] for s in range(P)]).astype(np.int64)
+    labels = np.where(kinematic[ids], -1, 0).astype(np.int64)
+    count = int(np.any(labels >= 0))
+    if split[rank] and np.sum(labels >= 0) >= 2:
+        labels[np.flatnonzero(labels >= 0)[-1]] = 1
+        count = 2
+    halo = np.arange(n_own[rank], len(ids))
+    sent = [send[rank][s] for s in range(P)]
+    shared = np.concatenate([np.unique(np.concatenate(sent)) if P else halo, halo]).astype(np.int64)
+    general, fast = labels.copy(), labels.copy()
+    total_general = global_components(comm, general, count, ids, shared)
+    total_fast = global_components(comm, fast, count, ids, shared, sent)
+    bad += int(total_general != total_fast or not np.array_equal(general, fast))
+print("BAD", comm.allreduce(bad))
+'''
+
+
+@pytest.mark.parametrize("procs", [2, 3])
+def test_component_shortcut_equals_the_gather(mpi, procs):
+    """global_components' shortcut for one component per process (an allgather of who sent
+    whom a labelled halo row) gives the same global labels and count as the gather on rank
+    0, on 300 random partitions with kinematic rows, empty processes and split ones."""
+    r = _run(["-c", _COMPONENTS_CODE], procs, mpi)
+    assert "BAD 0" in r.stdout, r.stdout

@@ -6,7 +6,9 @@ global one, and every global edge (i, j) is in the graph of i's owner (j is with
 support of i, hence in its halo), so the global components are the unions of local
 components that share a particle. The shared particles are the halo rows and the owned rows
 that were sent as halo: their (global id, local label) pairs are gathered on rank 0, which
-joins the labels with one id and sends each process its local → global map.
+joins the labels with one id and sends each process its local → global map. When every
+process's rows form one component, the join needs only who sent whom a labelled halo row
+(an allgather of P + 1 numbers; `_one_per_process`), with the same labels.
 
 The gather on rank 0 is fine at a few processes; at 10³ it would be a tree (or a
 distributed union–find over neighbouring processes only)."""
@@ -40,11 +42,53 @@ def _join(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         lab = new
 
 
+def _one_per_process(comm, labels: np.ndarray, count: int, sent) -> int | None:
+    """The common case, without the gather: when every process's rows form one component
+    (or none), process r's component joins process s's exactly when r sent s a labelled
+    row as halo or s sent r one (a halo row carries its owner's kinematic flag, hence its
+    label state). Then the global components are those of that graph of processes,
+    numbered by their smallest rank as the general path numbers them. None: some process
+    has several components (the caller takes the general path)."""
+    size, rank = comm.Get_size(), comm.Get_rank()
+    link = np.zeros(size + 1, dtype=np.int64)
+    link[size] = count
+    if count == 1:
+        for r, rows in enumerate(sent):
+            if len(rows) and np.any(labels[rows] >= 0):
+                link[r] = 1
+    table = np.empty((size, size + 1), dtype=np.int64)
+    comm.Allgather(link, table)
+    counts = table[:, size]
+    if np.any(counts > 1):
+        return None
+    edge = (table[:, :size] > 0) | (table[:, :size] > 0).T
+    has = counts == 1
+    # Smallest rank of each process's group (P is small: propagate until nothing changes).
+    lab = np.where(has, np.arange(size), size)
+    while True:
+        new = lab.copy()
+        for r in range(size):
+            if has[r]:
+                new[r] = min(new[r], lab[edge[r] & has].min(initial=size))
+        if np.array_equal(new, lab):
+            break
+        lab = new
+    roots = np.unique(lab[has])
+    if count == 1:
+        labels[labels >= 0] = int(np.searchsorted(roots, lab[rank]))
+    return len(roots)
+
+
 def global_components(comm, labels: np.ndarray, count: int, ids: np.ndarray,
-                      shared: np.ndarray) -> int:
+                      shared: np.ndarray, sent=None) -> int:
     """Makes `labels` (local labels of the local rows, −1 for none) global in place and
     returns the global count. ids: global ids of the local rows; shared: the local rows
-    another process also holds (halo rows, and owned rows sent as halo)."""
+    another process also holds (halo rows, and owned rows sent as halo); sent: per process,
+    the local rows sent to it as halo (enables the one-component-per-process shortcut)."""
+    if sent is not None:
+        total = _one_per_process(comm, labels, count, sent)
+        if total is not None:
+            return total
     rows = shared[labels[shared] >= 0]
     send = np.stack([ids[rows].astype(np.int64), labels[rows].astype(np.int64)], axis=1)
     gathered = comm.gather((int(count), send), root=0)

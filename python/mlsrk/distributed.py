@@ -113,7 +113,8 @@ class DistributedSolver:
         self._balanced_at = self._reordered_at = None
         self.stats = {"steps": 0, "halo_builds": 0, "halo_rows": 0, "owned_rows": 0, "halo_bytes": 0,
                       "refresh_bytes": 0, "migrated_rows": 0, "exchange_seconds": 0.0,
-                      "step_seconds": 0.0, "cpu_seconds": 0.0, "mpi_cpu_seconds": 0.0}
+                      "step_seconds": 0.0, "cpu_seconds": 0.0, "mpi_cpu_seconds": 0.0,
+                      "components_seconds": 0.0, "reduce_seconds": 0.0}
 
     # ---- scene building: recorded for the per-process solver, forwarded -------------
     def __getattr__(self, name):
@@ -305,17 +306,25 @@ class DistributedSolver:
         ids = np.array(loc.ids, dtype=np.int64)
         shared = np.concatenate([exported, np.arange(n_own, n_own + n_halo)]).astype(np.int64)
 
+        # Wall seconds inside the core's callbacks (the waits for the slowest process included)
         def reduce_sum(a):
+            t = time.perf_counter()
             with self._in_mpi():
                 comm.Allreduce(MPI.IN_PLACE, a, op=MPI.SUM)
+            self.stats["reduce_seconds"] += time.perf_counter() - t
 
         def reduce_max(a):
+            t = time.perf_counter()
             with self._in_mpi():
                 comm.Allreduce(MPI.IN_PLACE, a, op=MPI.MAX)
+            self.stats["reduce_seconds"] += time.perf_counter() - t
 
         def components(labels, count):
+            t = time.perf_counter()
             with self._in_mpi():
-                return global_components(comm, labels, count, ids, shared)
+                out = global_components(comm, labels, count, ids, shared, sent)
+            self.stats["components_seconds"] += time.perf_counter() - t
+            return out
 
         sent = [np.asarray(r, dtype=np.int64) for r in rows]
 
