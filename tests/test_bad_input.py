@@ -251,14 +251,14 @@ def test_api(fn, exc, words):
 
 def test_memory_is_checked_before_allocating(monkeypatch):
     """A request larger than the machine's memory is refused before sampling: 10^6
-    particles need ~640 MB; pretend 100 MB are free."""
+    particles need ~1.7 GB; pretend 100 MB are free."""
     monkeypatch.setattr(mlsrk._validate, "available_memory", lambda: 100_000_000)
     s = mlsrk.Simulation(dim=2, spacing=1e-3, domain=((0, 0), (1, 1)))
     calls = []
     monkeypatch.setattr(mlsrk.shapes, "sample", lambda *a, **k: calls.append(a))
     with pytest.raises(ValueError) as e:
         s.add(mlsrk.Box((0, 0), (1, 1)), W())
-    check(e, ["body 0", "spacing=0.001", "MB of memory", "100 MB available"])
+    check(e, ["body 0", "spacing=0.001", "GB of memory", "100 MB available"])
     assert not calls and s.num_particles == 0
 
 

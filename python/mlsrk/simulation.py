@@ -28,10 +28,15 @@ MAX_FRAMES = 10**6
 #: ... or a phase field needing more right-hand-side evaluations per time step.
 MAX_PHASE_EVALUATIONS = 10**5
 # Memory model of _bytes_per_particle (bytes): state at add; total without neighbours, with
-# the in-memory copy a checkpoint makes (about the state again); per neighbour.
+# the in-memory copy a checkpoint makes (about the state again); per unit of (4 kernel_scale)^d.
+# Fitted to the peak RSS per particle (1532 / 1605 B in 2D and 4201 / 4737 B in 3D at 10⁶ /
+# 10⁵ particles, kernel_scale 0.99, benchmarks/out/speed_ratio_session_end.json; 5109 B for a
+# 50³ block walled on every side, whose wall images add rows) and to the pair table's share
+# (the float32 experiment, benchmarks/RESULTS.md "Memory: where the limit is"): ~0.55
+# (4 ks)^d entries per particle at ~60 B each. It overestimates large 3D runs by ~20 %.
 _STATE_BYTES = {2: 330, 3: 490}
-_BASE_BYTES = {2: 450 + 330, 3: 600 + 490}
-_NEIGHBOR_BYTES = 12
+_BASE_BYTES = {2: 1100 + 330, 3: 3000 + 490}
+_NEIGHBOR_BYTES = 35
 
 
 @dataclass
@@ -215,11 +220,11 @@ class Simulation:
         return f"body {len(self._groups)}" if name is None else str(name)
 
     def _bytes_per_particle(self) -> int:
-        """Estimated memory of one particle once stepping (state, neighbour rows, shape
-        function cache, ghosts): measured 573-608 B in 2D and 1100-1210 B in 3D at
-        kernel_scale 1 (peak RSS per particle, 160 000 / 125 000 particles), growing with
-        the neighbour count (4 kernel_scale)^d by about 10 B per neighbour; plus the copy
-        of the state a checkpoint makes in memory."""
+        """Estimated memory of one particle once stepping (state, neighbour rows, the pair
+        table, work arrays, ghosts): 1500-1650 B in 2D and 4200-5100 B in 3D at kernel_scale
+        0.99 (peak RSS per particle), growing with (4 kernel_scale)^d by 35 B;
+        plus the copy of the state a checkpoint makes in memory
+        (tests/test_memory_model.py checks it against a run's RSS)."""
         nb = (4.0 * self.params.kernel_scale) ** self.dim
         return int(_BASE_BYTES[self.dim] + _NEIGHBOR_BYTES * nb)
 
