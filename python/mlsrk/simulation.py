@@ -30,12 +30,12 @@ MAX_PHASE_EVALUATIONS = 10**5
 # Memory model of _bytes_per_particle (bytes): state at add; total without neighbours, with
 # the in-memory copy a checkpoint makes (about the state again); per unit of (4 kernel_scale)^d.
 # Fitted to the peak RSS per particle (1532 / 1605 B in 2D and 4201 / 4737 B in 3D at 10⁶ /
-# 10⁵ particles, kernel_scale 0.99, benchmarks/out/speed_ratio_session_end.json; 5109 B for a
-# 50³ block walled on every side, whose wall images add rows) and to the pair table's share
+# 10⁵ particles, kernel_scale 0.99, benchmarks/out/speed_ratio_session_end.json; 5280 B of
+# VmHWM for a 50³ block walled on every side, whose wall images add rows) and to the pair table's share
 # (the float32 experiment, benchmarks/RESULTS.md "Memory: where the limit is"): ~0.55
-# (4 ks)^d entries per particle at ~60 B each. It overestimates large 3D runs by ~20 %.
+# (4 ks)^d entries per particle at ~60 B each. It overestimates large 3D runs by ~25 %.
 _STATE_BYTES = {2: 330, 3: 490}
-_BASE_BYTES = {2: 1100 + 330, 3: 3000 + 490}
+_BASE_BYTES = {2: 1150 + 330, 3: 3300 + 490}
 _NEIGHBOR_BYTES = 35
 
 
@@ -221,7 +221,7 @@ class Simulation:
 
     def _bytes_per_particle(self) -> int:
         """Estimated memory of one particle once stepping (state, neighbour rows, the pair
-        table, work arrays, ghosts): 1500-1650 B in 2D and 4200-5100 B in 3D at kernel_scale
+        table, work arrays, ghosts): 1500-1650 B in 2D and 4200-5300 B in 3D at kernel_scale
         0.99 (peak RSS per particle), growing with (4 kernel_scale)^d by 35 B;
         plus the copy of the state a checkpoint makes in memory
         (tests/test_memory_model.py checks it against a run's RSS)."""
