@@ -61,7 +61,9 @@ def taylor_green(cells: int = 32, t_end: float = 2.0, re: float = 100.0, *,
     """Runs the vortex with `cells`² particles to `t_end` (s) at Reynolds number `re`.
 
     sound_speed_factor: c/U (K = ρc²). gamma, volume_correction: the fluid's EOS exponent
-    and volume relaxation. background_pressure: p0 (Pa) added to the initial analytic p.
+    and volume relaxation. background_pressure: p0 (Pa) added to the initial analytic p;
+    the error grows with it, most with the default number-density pressure (32², t = 2:
+    L1 0.034 / 0.164 / 0.436 at p0 = 0 / 1 / 5 ρU², benchmarks/RESULTS.md).
     blending, shifting and `sim_options` go to Simulation. Samples every
     `output_interval` s. Returns a dict with the histories (t, max speed, kinetic energy,
     L1, L∞, analytic values), the errors at t = 1 and t = 2 (when reached), the fitted
