@@ -7,8 +7,12 @@ pressure by row (2D H/Δx = 20 and 3D H/Δx = 10 after 3 000 steps: p over ρg(h
 row by row). 1 thread, about 6 minutes.
 
     python benchmarks/taylor_green_pressure.py
-Prints one JSON record per run, writes benchmarks/out/taylor_green_pressure.json.
+    python benchmarks/taylor_green_pressure.py --background   # only the p0 sweep (~30 s)
+Prints one JSON record per run, writes benchmarks/out/taylor_green_pressure.json
+(--background: the vortex at 32², t = 2, with a background pressure p0 = 0 / 1 / 5 ρU², both
+pressures; benchmarks/out/taylor_green_background.json).
 """
+import argparse
 import json
 import os
 import sys
@@ -52,13 +56,25 @@ def rows_profile(dim, cells, steps):
             "pressure_L2_error": resting_column.pressure_error(sim)}
 
 
-def main():
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--background", action="store_true", help="only the background-pressure sweep")
+    args = ap.parse_args(argv)
     records = []
 
     def emit(rec):
         rec["commit"] = commit()
         print(json.dumps(rec), flush=True)
         records.append(rec)
+
+    if args.background:
+        # The pair forces' error on a stretched arrangement scales with the pressure level
+        # (benchmarks/RESULTS.md, "Two more pressure candidates"): U = ρ = 1, so p0 is in ρU².
+        for pressure in ("number_density", "galerkin"):
+            for p0 in (0.0, 1.0, 5.0):
+                emit(vortex(32, 2.0, {"fluid_pressure": pressure, "background_pressure": p0}))
+        print("wrote", write_json("taylor_green_background.json", records))
+        return
 
     for name, options in VORTEX.items():
         emit(dict(vortex(64, 2.0, options), name=name))
