@@ -42,6 +42,8 @@ CONFIGS = {
         ("implicit", "mlsrk_self.py", 6, None, {"time_integration": "implicit"}),
         ("implicit", "mlsrk_self.py", 8, None, {"time_integration": "implicit"}),
         ("implicit", "mlsrk_self.py", 10, None, {"time_integration": "implicit"}),
+        ("implicit cfl 0.6", "mlsrk_self.py", 8, None, {"time_integration": "implicit", "cfl": 0.6}),
+        ("implicit cfl 0.6", "mlsrk_self.py", 10, None, {"time_integration": "implicit", "cfl": 0.6}),
         ("implicit cfl 0.2", "mlsrk_self.py", 8, None, {"time_integration": "implicit", "cfl": 0.2}),
         ("implicit cfl 0.2", "mlsrk_self.py", 10, None, {"time_integration": "implicit", "cfl": 0.2})],
 }
