@@ -13,17 +13,14 @@ benchmarks/out/implicit_wall_{2,3}d.json.
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from _common import commit, write_json  # noqa: E402
+from _common import commit, run_peer, write_json  # noqa: E402
 from implicit_steps import consensus_error, peer_fronts  # noqa: E402
 
-HERE = os.path.dirname(os.path.abspath(__file__))
 
 # (label, driver, resolution, method, options)
 CONFIGS = {
@@ -50,17 +47,8 @@ CONFIGS = {
 
 
 def run_one(dim, driver, n, method, options, threads, timeout):
-    cmd = [sys.executable, os.path.join(HERE, "peers", driver), "--case", f"dam_break_{dim}d",
-           "--resolution", str(n), "--threads", str(threads)]
-    if method:
-        cmd += ["--method", method]
-    for k, v in options.items():
-        cmd += ["--option", f"{k}={json.dumps(v)}"]
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-    for line in out.stdout.splitlines():
-        if line.startswith("RECORD "):
-            return json.loads(line[len("RECORD "):])
-    raise RuntimeError(f"{' '.join(cmd)} gave no record: {out.stderr[-2000:]}")
+    return run_peer(f"dam_break_{dim}d", driver, n, method=method, options=options,
+                    threads=threads, timeout=timeout)
 
 
 def main(argv=None):

@@ -17,7 +17,7 @@ import mlsrk
 
 G = 9.81
 SCHEMES = {"talk": {"conservative": False, "fluid_pressure": "galerkin"},
-           "default": {},  # conservative, the rate-form (Galerkin) pressure
+           "default": {},  # the defaults: conservative, number-density pressure, pair filter
            "number_density": {"fluid_pressure": "number_density"},  # conservative: the defaults
            "number_density_no_filter": {"fluid_pressure": "number_density", "filter": 0.0}}
 

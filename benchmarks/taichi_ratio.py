@@ -14,16 +14,13 @@ Writes benchmarks/out/taichi_ratio.json.
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from _common import HERE, commit, write_json  # noqa: E402
+from _common import commit, run_peer, write_json  # noqa: E402
 
-PEERS = os.path.join(HERE, "peers")
 # Particles across the column width a for ~10⁵ particles: 2N² in 2D, 2N³ in 3D (MLS-MPM
 # needs an even N in 3D).
 RESOLUTION = {2: 224, 3: 36}
@@ -31,12 +28,7 @@ A, G = 0.1, 9.81
 
 
 def run(driver: str, dim: int, res: int, options: dict) -> dict:
-    cmd = [sys.executable, os.path.join(PEERS, driver), "--case", f"dam_break_{dim}d",
-           "--resolution", str(res), "--threads", "1"]
-    for k, v in options.items():
-        cmd += ["--option", f"{k}={json.dumps(v)}"]
-    out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
-    rec = json.loads(next(line[7:] for line in out.splitlines() if line.startswith("RECORD ")))
+    rec = run_peer(f"dam_break_{dim}d", driver, res, options=options)
     t_sim = float(options.get("t_end_T", options.get("t_end"))) * (A / (2.0 * G)) ** 0.5
     return {"code": rec["code"], "precision": options.get("precision", "f64"), "dim": dim,
             "resolution": res, "particles": rec["particles"], "steps": rec["steps"],

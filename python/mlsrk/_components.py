@@ -61,18 +61,11 @@ def _one_per_process(comm, labels: np.ndarray, count: int, sent) -> int | None:
     counts = table[:, size]
     if np.any(counts > 1):
         return None
-    edge = (table[:, :size] > 0) | (table[:, :size] > 0).T
     has = counts == 1
-    # Smallest rank of each process's group (P is small: propagate until nothing changes).
-    lab = np.where(has, np.arange(size), size)
-    while True:
-        new = lab.copy()
-        for r in range(size):
-            if has[r]:
-                new[r] = min(new[r], lab[edge[r] & has].min(initial=size))
-        if np.array_equal(new, lab):
-            break
-        lab = new
+    # The processes' graph (an edge wherever either side sent the other a labelled row),
+    # joined as the general path joins labels: each group named by its smallest rank.
+    a, b = np.nonzero((table[:, :size] > 0) & has[:, None] & has[None, :])
+    lab = _join(size, a, b)
     roots = np.unique(lab[has])
     if count == 1:
         labels[labels >= 0] = int(np.searchsorted(roots, lab[rank]))

@@ -74,7 +74,7 @@ void Solver<Dim>::add_particles(const std::vector<Vec<Dim>>& x, const std::vecto
   const MaterialParams& mat = materials_[material];
   if (lagrangian && (mat.flows() || mat.phases > 0))
     throw std::invalid_argument(std::string("formulation \"lagrangian\" is for elastic solids: the material must be "
-                                            "a law that keeps its shape (NeoHookean), got ") + material_model(mat.kind).name +
+                                            "a law that keeps its shape (not a fluid or a plastic law), got ") + material_model(mat.kind).name +
                                 (mat.phases > 0 ? " mixture" : ""));
   if (lagrangian && params_.implicit)
     throw std::invalid_argument("formulation \"lagrangian\" needs time_integration \"explicit\"");
