@@ -28,3 +28,13 @@ def test_a_run_shorter_than_the_first_reference_point_reports_nan():
     assert np.isnan(r["error"]) and np.isnan(r["max_error"])
     assert r["T_ref"] == [] and r["steps"] > 0 and len(r["Z"]) == 3
     assert r["error_metric"].endswith("T<=0.1")
+
+
+@pytest.mark.parametrize("kwargs,words", [
+    ({"t_end": -1.0}, "t_end"), ({"t_end": float("nan")}, "t_end"), ({"cells": 0}, "cells"),
+    ({"cells": 1.5}, "cells"), ({"dim": 4}, "dim"), ({"a": 0.0}, "a"),
+    ({"sound_speed_factor": -2.0}, "sound_speed_factor")])
+def test_bad_arguments_name_the_parameter(kwargs, words):
+    args = {"dim": 2, "cells": 6, **kwargs}
+    with pytest.raises(ValueError, match=words):
+        dam_break(args.pop("dim"), args.pop("cells"), **args)

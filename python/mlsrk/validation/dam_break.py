@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from .. import Box, Fluid, Simulation
+from .. import Box, Fluid, Simulation, _validate
 from .reference import martin_moyce
 
 
@@ -22,6 +22,11 @@ def dam_break(dim: int = 2, cells: int = 20, *, a: float = 0.1, t_end: float = 3
     reference times with 0 < T ≤ t_end; NaN for a run that ends before the first, T ≈ 0.4),
     particles, steps and wall seconds (and the
     Simulation itself under "sim" with return_sim=True)."""
+    dim = _validate.integer("dim", dim, lo=2, hi=3)
+    cells = _validate.integer("cells", cells, lo=2)
+    a = _validate.positive("a", a)
+    t_end = _validate.positive("t_end", t_end)
+    sound_speed_factor = _validate.positive("sound_speed_factor", sound_speed_factor)
     g = 9.81
     dx = a / cells
     length, height, depth = 5.0 * a, 2.5 * a, a
