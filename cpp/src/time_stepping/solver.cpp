@@ -743,7 +743,7 @@ Vec<Dim> Solver<Dim>::constrain(Index i, Vec<Dim> v) const {
   // A fluid particle is not pinned: its centre lies half a spacing off the wall, where
   // the flow is not at rest (Poiseuille flow, 20 rows: pinning the first rows gave 4.2 %
   // error against 1.6 %; benchmarks/poiseuille.py).
-  const double contact = params_.contact_distance * params_.spacing;
+  const double contact = contact_reach(i);
   const Vec<Dim>& x = p_.x[i];
   const bool pin = pinnable(i);
   Vec<Dim> n;
@@ -754,6 +754,33 @@ Vec<Dim> Solver<Dim>::constrain(Index i, Vec<Dim> v) const {
 }
 
 template <int Dim>
+double Solver<Dim>::contact_reach(Index i) const {
+  // A lone particle (at most d real neighbours in its support 2a) meets its own wall image
+  // once it is within a of the obstacle, and the pair's stresses repel it before it gets
+  // to contact_distance: a sand grain dropped on a sticky floor bounced back at 0.95 of its
+  // impact speed, forever, and flung grains skated over the floor (docs/design.md §6).
+  // A lone particle that is not a fluid gets the contact conditions from 1.2 a instead, so
+  // that it lands. Fluids keep contact_distance (measured: no fewer lone droplets).
+  const double contact = params_.contact_distance * params_.spacing;
+  const double reach = 1.2 * correction_params_.a;
+  if (!(reach > contact) || !pinnable(i)) return contact;
+  const Vec<Dim>& x = p_.x[i];
+  Vec<Dim> nrm;
+  bool near = walls_.enabled && walls_.distance(x, nrm) < reach;
+  for (size_t k = 0; k < colliders_.size() && !near; ++k) near = colliders_[k].distance(x, nrm) < reach;
+  if (!near) return contact;
+  const Index n = p_.size();
+  const double support2 = 4.0 * correction_params_.a * correction_params_.a;
+  int others = 0;
+  for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+    const Index j = neighbors_.indices[s];  // j ≥ n: a wall image, not a neighbour
+    if (j < n && j != i && domain_.displacement(p_.x[j], p_.x[i]).squaredNorm() < support2 && ++others > Dim)
+      return contact;
+  }
+  return reach;
+}
+
+template <int Dim>
 bool Solver<Dim>::pinnable(Index i) const {
   return !materials_[p_.material[i]].fluid();
 }
@@ -761,7 +788,7 @@ bool Solver<Dim>::pinnable(Index i) const {
 template <int Dim>
 bool Solver<Dim>::sticks(Index i) const {
   if (!pinnable(i)) return false;
-  const double contact = params_.contact_distance * params_.spacing;
+  const double contact = contact_reach(i);
   const Vec<Dim>& x = p_.x[i];
   Vec<Dim> n;
   for (const auto& c : colliders_)

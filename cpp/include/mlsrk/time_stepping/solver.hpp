@@ -201,6 +201,7 @@ class Solver {
   Vec<Dim> constrain(Index i, Vec<Dim> v) const;
   bool sticks(Index i) const;  // particle i is pinned by a sticky obstacle (constrain)
   bool pinnable(Index i) const;  // sticky obstacles pin particle i: not a fluid (constrain)
+  double contact_reach(Index i) const;  // distance within which obstacles constrain particle i
   // Index of the nearest obstacle within `range` of x (colliders, then the domain's wall
   // faces, 2 per axis) and its normal; −1 if none.
   int nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal, double& distance) const;
