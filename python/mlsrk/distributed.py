@@ -67,10 +67,14 @@ def halo_passes(params) -> int:
     return 5 if params.filter > 0.0 else 4
 
 
-def halo_depth(params) -> float:
+def halo_depth(params, granular: bool = False) -> float:
     """Thickness of the halo (m): halo_passes kernel supports 2a, a = kernel_scale Δx, plus
-    the neighbour skin's margin (halo_margin)."""
-    return halo_passes(params) * 2.0 * params.kernel_scale * params.spacing + halo_margin(params)
+    the neighbour skin's margin (halo_margin), plus, for a scene with grain contacts
+    (`granular`: a sand material and grain_contact > 0), the contact reach 0.8 Δx: their
+    dashpot reads the touching neighbours' filtered velocities (grain_contact.hpp)."""
+    grains = _core.GRAIN_CONTACT_REACH * params.spacing if granular and params.grain_contact > 0.0 else 0.0
+    return (halo_passes(params) * 2.0 * params.kernel_scale * params.spacing + halo_margin(params)
+            + grains)
 
 
 def halo_margin(params) -> float:
@@ -127,6 +131,10 @@ class DistributedSolver:
     def add_material(self, m):
         self._materials.append(m)
         return self._global.add_material(m)
+
+    def _granular(self) -> bool:
+        """Whether a material of the scene has grain contacts (halo_depth)."""
+        return any(m.granular for m in self._materials)
 
     def add_collider(self, c):
         self._colliders += 1
@@ -216,7 +224,7 @@ class DistributedSolver:
         """Recuts the slabs by particle count, along the axis with the smallest halo."""
         current = self._slabs.axis if self._slabs is not None else None
         self._slabs = Slabs.best(self._comm, x, self._lo, self._hi, self._periodic,
-                                 halo_depth(self._params), current)
+                                 halo_depth(self._params, self._granular()), current)
 
     def _scatter(self):
         """Loads this process's particles of the full state (every process holds it) into
@@ -291,7 +299,7 @@ class DistributedSolver:
         [n_own, ...) of its core solver) and sets the partition callbacks."""
         from mpi4py import MPI
         lay, comm, rank, loc = self._layout, self._comm, self._comm.Get_rank(), self._local
-        depth = halo_depth(self._params)
+        depth = halo_depth(self._params, self._granular())
         n_own = self._n_own
         x = np.asarray(loc.positions[:n_own])
         rows = [np.flatnonzero(self._slabs.halo_mask(x, r, depth)) if r != rank else

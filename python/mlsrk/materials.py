@@ -76,7 +76,7 @@ def _material_class(model: dict) -> type:
         model["name"], fields, frozen=True,
         namespace={"__post_init__": _post_init, "to_core": _to_core, "describe": _describe,
                    "model": model["name"], "_row": model, "paper": model["paper"], "plastic": model["plastic"],
-                   "fluid": model["fluid"], "flows": model["flows"],
+                   "fluid": model["fluid"], "flows": model["flows"], "granular": model["granular"],
                    "kind": model["kind"],
                    "sound_speed": property(lambda self: self.to_core().sound_speed(),
                                            doc="speed of longitudinal waves at rest (m/s)")})

@@ -5,6 +5,7 @@
 // fluid_J_at_pressure, mix_params.
 #include <pybind11/stl.h>
 
+#include "mlsrk/materials/grain_contact.hpp"
 #include "mlsrk/materials/material_models.hpp"
 #include "mlsrk/materials/mixture.hpp"
 #include "mlsrk/materials/number_density.hpp"
@@ -139,6 +140,7 @@ void bind_material_models(py::module_& m) {
       d["plastic"] = is_plastic(model.kind);
       d["fluid"] = is_fluid(model.kind);
       d["flows"] = is_flowing(model.kind);
+      d["granular"] = is_granular(model.kind);
       d["doc"] = model.doc;
       d["params"] = params;
       d["fluid_phases"] = model.fluid_phases;
@@ -176,7 +178,9 @@ void bind_materials(py::module_& m) {
   // One attribute per member (for_each_material_param, material_params.hpp); `lambda` is a
   // Python keyword: lambda_.
   py::class_<MaterialParams> params(m, "MaterialParams");
-  params.def(py::init<>()).def("sound_speed", &MaterialParams::sound_speed);
+  params.def(py::init<>()).def("sound_speed", &MaterialParams::sound_speed)
+      .def_property_readonly("granular", &MaterialParams::granular);
+  m.attr("GRAIN_CONTACT_REACH") = GrainContact::reach;
   for_each_material_param([&](const char* name, auto member) {
     params.def_readwrite(std::string(name) == "lambda" ? "lambda_" : name, member);
   });

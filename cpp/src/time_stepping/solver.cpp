@@ -3,6 +3,7 @@
 #include "mlsrk/time_stepping/solver.hpp"
 
 #include "mlsrk/approximation/fused_correction.hpp"
+#include "mlsrk/materials/grain_contact.hpp"
 #include "mlsrk/materials/material_models.hpp"
 #include "mlsrk/materials/return_mapping.hpp"
 #include "mlsrk/time_stepping/connected_components.hpp"
@@ -268,6 +269,7 @@ double Solver<Dim>::take_step(double dt, double bound) {
   deformation_pass(dt);
   if (plastic_ || mixed_) plasticity_pass(dt);
   filter_pass(dt);
+  grain_pass(dt);
   advection_pass(dt);
   for (auto& c : colliders_) c.advance(dt);
   time_ += dt;
@@ -705,6 +707,22 @@ void Solver<Dim>::force_gather() {
     force_[i] = f;
     lumped_[i] = mass;
   }
+  grain_stiffness();
+  if (grains_) {
+    // The grain contacts' spring (grain_contact.hpp): central and antisymmetric.
+    const double r0 = GrainContact::reach * params_.spacing;
+#pragma omp parallel for schedule(static) if (parallel_rows(n))
+    for (Index i = 0; i < n; ++i) {
+      const double ki = grain_k_[p_.material[i]];
+      if (ki == 0.0) continue;
+      for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+        const Index j = neighbors_.indices[s];
+        if (j >= n || j == i || grain_k_[p_.material[j]] == 0.0) continue;
+        const double k = 0.5 * (ki + grain_k_[p_.material[j]]);
+        force_[i] += GrainContact::spring<Dim>(domain_.displacement(p_.x[j], p_.x[i]), k, r0);
+      }
+    }
+  }
   if (lagrangian_.active()) {
     // f_i = −Σ_j V0_j P_j ∇_X N_i(X_j) and the hourglass control (total_lagrangian.hpp)
     std::vector<double> E(materials_.size());
@@ -1130,6 +1148,61 @@ void Solver<Dim>::filter_pass(double dt) {
 }
 
 template <int Dim>
+void Solver<Dim>::grain_stiffness() {
+  grain_k_.resize(materials_.size());
+  grains_ = false;
+  for (size_t k = 0; k < materials_.size(); ++k) {
+    grain_k_[k] = GrainContact::stiffness<Dim>(materials_[k], params_.grain_contact, params_.spacing);
+    grains_ = grains_ || grain_k_[k] > 0.0;
+  }
+}
+
+template <int Dim>
+void Solver<Dim>::grain_pass(double dt) {
+  PassTimer timer(timings_[kFilter]);
+  if (!grains_) return;
+  const Index n = p_.size();
+  const double r0 = GrainContact::reach * params_.spacing;
+  // A pair touches when both are free grains within r0: a symmetric test, so that the
+  // impulses below are exactly opposite.
+  auto grain = [&](Index i) { return !p_.kinematic[i] && grain_k_[p_.material[i]] > 0.0; };
+  grain_count_.assign(static_cast<size_t>(n), 0);
+#pragma omp parallel for schedule(static) if (parallel_rows(n))
+  for (Index i = 0; i < n; ++i) {
+    if (!grain(i)) continue;
+    int count = 0;
+    for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+      const Index j = neighbors_.indices[s];
+      if (j < n && j != i && grain(j) && domain_.displacement(p_.x[j], p_.x[i]).norm() < r0) ++count;
+    }
+    grain_count_[i] = count;
+  }
+  filtered_.resize(static_cast<size_t>(n));
+#pragma omp parallel for schedule(static) if (parallel_rows(n))
+  for (Index i = 0; i < n; ++i) {
+    filtered_[i] = p_.u[i];
+    if (grain_count_[i] == 0) continue;
+    Vec<Dim> impulse = Vec<Dim>::Zero();
+    for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+      const Index j = neighbors_.indices[s];
+      if (j >= n || j == i || grain_count_[j] == 0) continue;
+      const Vec<Dim> d = domain_.displacement(p_.x[j], p_.x[i]);  // x_i − x_j
+      const double r = d.norm();
+      if (!(r < r0) || !(r > 0.0)) continue;
+      const Vec<Dim> e = d / r;
+      const double k = 0.5 * (grain_k_[p_.material[i]] + grain_k_[p_.material[j]]);
+      const double mu = p_.m[i] * p_.m[j] / (p_.m[i] + p_.m[j]);
+      // Shares 2/(n_i + n_j): a row's sum stays below one (grain_contact.hpp).
+      const double beta = GrainContact::dashpot_share(k, mu, dt) * 2.0 / (grain_count_[i] + grain_count_[j]);
+      impulse += (beta * mu * (p_.u[j] - p_.u[i]).dot(e)) * e;
+    }
+    filtered_[i] = p_.u[i] + impulse / p_.m[i];
+  }
+#pragma omp parallel for schedule(static) if (parallel_items(n))
+  for (Index i = 0; i < n; ++i) p_.u[i] = filtered_[i];
+}
+
+template <int Dim>
 void Solver<Dim>::advection_pass(double dt) {
   PassTimer timer(timings_[kAdvection]);
   const Index n = p_.size();
@@ -1174,8 +1247,11 @@ void Solver<Dim>::advection_pass(double dt) {
       // Fluids on the number-density pressure move with u: their energy is a function of
       // the positions, so the drift would be work their pressure does not see (a resting
       // column's pressure ended 2.2 % off hydrostatic with it, 0.50 % without).
-      const bool still = p_.kinematic[i] ||
-                         (params_.number_density && materials_[p_.material[i]].fluid());
+      // Grains in contact move with u too: the drift is work no stress or contact sees,
+      // and it kept a collapsed column's deposit jittering (grain_contact.hpp).
+      const MaterialParams& mat = materials_[p_.material[i]];
+      const bool still = p_.kinematic[i] || (params_.number_density && mat.fluid()) ||
+                         (grains_ && grain_k_[p_.material[i]] > 0.0);
       drift_[i] = still ? Vec<Dim>::Zero() : Vec<Dim>(uh_[i] - p_.u[i]);
     }
     remove_drift_torque<Dim>(p_.u, p_.m, component_, components, drift_, partition_);

@@ -28,9 +28,14 @@ inline bool is_flowing(MaterialKind k) {
 inline bool is_fluid(MaterialKind k) {
   return visit_law(k, [](auto law) { return decltype(law)::fluid; });
 }
+// Grains: pairs of its particles also meet by contact (grain_contact.hpp).
+inline bool is_granular(MaterialKind k) {
+  return visit_law(k, [](auto law) { return decltype(law)::granular; });
+}
 inline bool MaterialParams::plastic() const { return is_plastic(kind); }
 inline bool MaterialParams::flows() const { return is_flowing(kind); }
 inline bool MaterialParams::fluid() const { return is_fluid(kind); }
+inline bool MaterialParams::granular() const { return is_granular(kind); }
 inline double MaterialParams::sound_speed() const {
   const double stiffness = visit_law(kind, [&](auto law) { return decltype(law)::stiffness(*this); });
   return std::sqrt(stiffness / density);

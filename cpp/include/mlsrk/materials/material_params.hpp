@@ -75,6 +75,7 @@ struct MaterialParams {
   bool plastic() const;
   bool flows() const;
   bool fluid() const;
+  bool granular() const;
   double sound_speed() const;
 };
 

@@ -177,6 +177,10 @@ class Solver {
   void prepare_neighborhoods();  // passes 1 (neighbors, volumes, correction) alone
   // 7. velocity filter, position update (and the optional blending)
   void filter_pass(double dt);
+  // The grain contacts' dashpot on the filtered velocities (grain_contact.hpp); their
+  // spring is in force_gather. grain_stiffness fills grain_k_ and grains_.
+  void grain_pass(double dt);
+  void grain_stiffness();
   void advection_pass(double dt);
   void shifting_velocities(double dt);  // u_s into shift_ (zero unless params_.shifting > 0)
   void check_pass();
@@ -257,6 +261,9 @@ class Solver {
   std::vector<Vec<Dim>> contact_normal_, contact_impulse_, ghost_push_;
   std::vector<double> lumped_, pressure_, kernel_sum_, filter_c_, wpair_;  // wpair_: the pair pressure per work row
   std::vector<Vec<Dim>> filtered_, blend_, drift_, wall_blend_;
+  std::vector<double> grain_k_;  // per material: the grain contact's pair stiffness (0: none)
+  std::vector<int> grain_count_;  // per particle: its touching grain pairs (grain_pass)
+  bool grains_ = false;           // some material has grain contacts
   std::vector<Vec<Dim>> wall_pull_;  // Σ over wall ghosts and kinematic g of N_g(x_i) (u_g − u_i)
   std::vector<Index> component_;  // connected component of each particle (conservative scheme)
   // implicit step (implicit_step.hpp): per work row the Galerkin tangent τ = V (a tr L I +

@@ -26,6 +26,7 @@ struct SolverParams {
   bool conservative = true;
   double blending = 0.98;
   double filter = 0.3;
+  double grain_contact = 1.0;
   bool number_density = true;  // the table's fluid_pressure: "galerkin" (false) or "number_density"
   double cfl = 0.4;
   double dt_max = 1e-2;
@@ -107,6 +108,15 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
        "conserves both momenta and never adds energy to a pair (hourglass damping, "
        "Ganzenmüller 2015). 0.3 halves to quarters the lone splash particles and keeps a "
        "sheared μ(I) sand layer steady (docs/design.md §3)"},
+      {"grain_contact", &SolverParams::grain_contact, 0.0, 10.0, false, false, "1",
+       "κ of the contact between sand particles (0: off): pairs closer than 0.8 Δx push "
+       "apart with the stiffness κ (λ + 2μ) Δx^(d−2) and a dashpot at 0.7 of critical "
+       "damping removes their normal relative velocity; with it on, sand particles move "
+       "with u (not u + δ). Central pair terms: both momenta kept. 1 (default) keeps a "
+       "collapsing column's deposit area within 5 % of the column's and brings it to rest; "
+       "0 is the continuum alone (the column paired up and lost area; grain_contact.hpp, "
+       "docs/design.md §7)", {},
+       "above 10 the contact spring's frequency leaves the explicit step's bound"},
       {"fluid_pressure", &SolverParams::number_density, 0.0, 1.0, false, false, "",
        "\"number_density\" (the default: J blends the rate form J̇ = J tr L with the "
        "configuration's V_i = C/Σ_j W_ij and a share 0.2 of the pressure acts through central "

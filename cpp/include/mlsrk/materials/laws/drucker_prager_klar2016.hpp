@@ -117,6 +117,8 @@ inline void return_sand(const MaterialParams& p, double dt, Mat<Dim>& Fe, double
 
 struct DruckerPragerKlar2016 : HenckyStVK {
   static constexpr MaterialKind kind = MaterialKind::Sand;
+  // Cohesionless grains: their pairs also touch (grain_contact.hpp, docs/design.md §7).
+  static constexpr bool granular = true;
   template <int Dim>
   static void return_map(const MaterialParams& p, double dt, Mat<Dim>& Fe, double& Jp) {
     return_sand<Dim>(p, dt, Fe, Jp);

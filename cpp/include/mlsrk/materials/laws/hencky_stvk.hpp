@@ -35,6 +35,7 @@ struct HenckyStVK {
   static constexpr bool plastic = true;
   static constexpr bool flows = true;
   static constexpr bool fluid = false;
+  static constexpr bool granular = false;
   static double stiffness(const MaterialParams& p) { return p.lambda + 2.0 * p.mu; }
   // Cauchy stress τ / (J_e J_rest).
   template <int Dim>

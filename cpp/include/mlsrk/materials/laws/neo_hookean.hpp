@@ -17,6 +17,7 @@ struct NeoHookeanSolid : ElasticLaw {
   static constexpr MaterialKind kind = MaterialKind::NeoHookean;
   static constexpr bool flows = false;
   static constexpr bool fluid = false;
+  static constexpr bool granular = false;
   static double stiffness(const MaterialParams& p) { return p.lambda + 2.0 * p.mu; }
   template <int Dim>
   static Mat<Dim> stress(const MaterialParams& p, const Mat<Dim>& F, double /*Jp*/, double J_rest) {

@@ -25,6 +25,7 @@ struct SnowStomakhin2013 {
   static constexpr bool plastic = true;
   static constexpr bool flows = true;
   static constexpr bool fluid = false;
+  static constexpr bool granular = false;
   // Hardened snow is stiffer by up to kSnowHardMax.
   static double stiffness(const MaterialParams& p) { return (p.lambda + 2.0 * p.mu) * kSnowHardMax; }
 

@@ -33,6 +33,7 @@ struct TaitFluid : ElasticLaw {
   static constexpr MaterialKind kind = MaterialKind::Fluid;
   static constexpr bool flows = true;
   static constexpr bool fluid = true;
+  static constexpr bool granular = false;
   static double stiffness(const MaterialParams& p) { return p.bulk_modulus; }
   static double pressure(const MaterialParams& p, double J) { return tait_pressure(p, J); }
   static double J_at_pressure(const MaterialParams& p, double pressure) { return tait_J_at_pressure(p, pressure); }
