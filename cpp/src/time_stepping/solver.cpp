@@ -1036,6 +1036,11 @@ void Solver<Dim>::plasticity_pass(double dt) {
       if (par.plastic()) return_mapping<Dim>(par, dt, p_.F[i], p_.Jp[i]);
     } else if (mat.plastic()) {
       return_mapping<Dim>(mat, dt, p_.F[i], p_.Jp[i]);
+      if (grains_ && grain_k_[p_.material[i]] > 0.0 && loose_grain(i)) {
+        // Out of contact a grain carries no stress: F_e = R S becomes R (grain_contact.hpp).
+        const Svd<Dim> sv = signed_svd(p_.F[i]);
+        p_.F[i] = sv.U * sv.V.transpose();
+      }
     }
   }
 }
@@ -1155,6 +1160,17 @@ void Solver<Dim>::grain_stiffness() {
     grain_k_[k] = GrainContact::stiffness<Dim>(materials_[k], params_.grain_contact, params_.spacing);
     grains_ = grains_ || grain_k_[k] > 0.0;
   }
+}
+
+template <int Dim>
+bool Solver<Dim>::loose_grain(Index i) const {
+  const Index n = p_.size();
+  const double r = GrainContact::loose * params_.spacing, r2 = r * r;
+  for (Index s = neighbors_.offsets[i]; s < neighbors_.offsets[i + 1]; ++s) {
+    const Index j = neighbors_.indices[s];
+    if (j < n && j != i && domain_.displacement(p_.x[j], p_.x[i]).squaredNorm() <= r2) return false;
+  }
+  return true;
 }
 
 template <int Dim>

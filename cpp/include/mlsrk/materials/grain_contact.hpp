@@ -18,7 +18,13 @@
 //           explicit dashpot 2ζ√(k m*) in the force was unstable at ζ ≥ 1 or at a wider
 //           reach). It runs on the velocities after the pair filter (Solver::grain_pass).
 // With the contact on, grains move with u, not u + δ (Solver::advection_pass): the drift
-// does work no stress sees, and it was what kept the deposit jittering.
+// does work no stress sees, and it was what kept the deposit jittering. And a grain with
+// no other particle within 1.3 Δx is out of contact and carries no stress: after the
+// return map its F_e = R S becomes R (Solver::plasticity_pass). Without that, grains left
+// alone at the lifted gates of benchmarks/sand_repose.py --cases poured kept the
+// compression their sparse neighbourhood's L had given them (det F_e 0.3, |σ| 1e6 Pa),
+// their wall images threw them off at up to 5.5 m/s (KE 16 J at 7 s) and the heap never
+// settled; with it the heap comes to rest (KE 4.5e-5 J at φ = 30°, dx = 0.01).
 #include <cmath>
 
 #include "mlsrk/core/types.hpp"
@@ -29,11 +35,14 @@ namespace mlsrk {
 struct GrainContact {
   static constexpr double reach = 0.8;          // r0 / Δx: touching pairs
   static constexpr double damping_ratio = 0.7;  // ζ of the dashpot
+  static constexpr double loose = 1.3;          // Δx: no neighbour this close: no stress
 
-  // Pair stiffness of a material (0: not granular, or the contact off: κ = 0).
+  // Pair stiffness of a material (0: not granular, a mixture, or the contact off: κ = 0).
+  // Mixtures of kind Sand (wet sand, starch: mixture.hpp) keep the continuum alone: a
+  // slurry's phases change its stiffness and yield, and contacts were not measured there.
   template <int Dim>
   static double stiffness(const MaterialParams& m, double kappa, double spacing) {
-    if (!m.granular() || !(kappa > 0.0)) return 0.0;
+    if (!m.granular() || m.phases > 0 || !(kappa > 0.0)) return 0.0;
     return kappa * (m.lambda + 2.0 * m.mu) * std::pow(spacing, Dim - 2);
   }
 

@@ -181,6 +181,7 @@ class Solver {
   // spring is in force_gather. grain_stiffness fills grain_k_ and grains_.
   void grain_pass(double dt);
   void grain_stiffness();
+  bool loose_grain(Index i) const;  // no particle within GrainContact::loose of grain i
   void advection_pass(double dt);
   void shifting_velocities(double dt);  // u_s into shift_ (zero unless params_.shifting > 0)
   void check_pass();
