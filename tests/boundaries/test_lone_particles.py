@@ -73,3 +73,18 @@ def test_sand_column_of_low_aspect_ratio_comes_to_rest():
         r = column_collapse(aspect, 0.01)
         print(f"a = {aspect}: rest {r['rest']:.2e}, area {r['area']:.3f}, runout {r['runout']:.2f}")
         assert r["rest"] <= 1e-3
+
+
+def test_lone_grain_falls_away_from_a_rising_slip_gate():
+    """The lone reach only stops an approach: a grain 1 Δx below the face of a slip box
+    that rises at 0.02 m/s falls freely (0.1 s: ½ g t² = 0.049 m). Before, the slip
+    condition held its normal velocity to the box's and it rode up with it, 1 Δx below the
+    face (the stray grains at the top of benchmarks/sand_repose.py's poured heaps)."""
+    dx = 0.01
+    sim = mlsrk.Simulation(dim=2, spacing=dx, domain=((0, 0), (0.2, 0.5)), walls="slip", threads=1)
+    sim.add_collider(mlsrk.Box((0.05, 0.31), (0.15, 0.35)), contact="slip", velocity=(0.0, 0.02))
+    sim.add_particles([[0.1, 0.30]], dx * dx, mlsrk.Sand())
+    sim.advance(0.1)
+    y = float(sim.positions[0, 1])
+    print(f"grain at y = {y:.4f} (free fall: {0.30 - 0.5 * 9.81 * 0.01:.4f})")
+    assert y == pytest.approx(0.30 - 0.5 * 9.81 * 0.1 ** 2, abs=2e-3)

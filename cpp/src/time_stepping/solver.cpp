@@ -762,12 +762,18 @@ Vec<Dim> Solver<Dim>::constrain(Index i, Vec<Dim> v) const {
   // the flow is not at rest (Poiseuille flow, 20 rows: pinning the first rows gave 4.2 %
   // error against 1.6 %; benchmarks/poiseuille.py).
   const double contact = contact_reach(i);
+  const double touching = params_.contact_distance * params_.spacing;
   const Vec<Dim>& x = p_.x[i];
   const bool pin = pinnable(i);
   Vec<Dim> n;
-  for (const auto& c : colliders_)
-    if (c.distance(x, n) < contact) v = c.apply(v, n, pin);
-  if (walls_.enabled && walls_.distance(x, n) < contact) v = walls_.as_collider().apply(v, n, pin);
+  auto meet = [&](const Collider<Dim>& c, double d) {
+    if (touches(d, n, touching, contact)) v = c.apply(v, n, pin);
+  };
+  for (const auto& c : colliders_) meet(c, c.distance(x, n));
+  if (walls_.enabled) {
+    const Collider<Dim> w = walls_.as_collider();
+    meet(w, walls_.distance(x, n));
+  }
   return v;
 }
 
@@ -807,11 +813,23 @@ template <int Dim>
 bool Solver<Dim>::sticks(Index i) const {
   if (!pinnable(i)) return false;
   const double contact = contact_reach(i);
+  const double touching = params_.contact_distance * params_.spacing;
   const Vec<Dim>& x = p_.x[i];
   Vec<Dim> n;
   for (const auto& c : colliders_)
-    if (c.contact == Contact::Sticky && c.distance(x, n) < contact) return true;
-  return walls_.enabled && walls_.contact == Contact::Sticky && walls_.distance(x, n) < contact;
+    if (c.contact == Contact::Sticky && touches(c.distance(x, n), n, touching, contact)) return true;
+  return walls_.enabled && walls_.contact == Contact::Sticky &&
+         touches(walls_.distance(x, n), n, touching, contact);
+}
+
+template <int Dim>
+bool Solver<Dim>::touches(double d, const Vec<Dim>& n, double touching, double reach) const {
+  // Beyond contact_distance (a lone particle's reach, contact_reach) only an obstacle
+  // beneath the particle (its normal against gravity) holds it: the reach lands grains on
+  // floors and slopes. Under a ceiling or beside a wall it held grains that should fall:
+  // one under a lifted slip gate rode up with it, 1 Δx below its face (the slip condition
+  // is two-sided), and stood as a stray grain over benchmarks/sand_repose.py's heaps.
+  return d < touching || (d < reach && n.dot(gravity_) < 0.0);
 }
 
 template <int Dim>

@@ -207,6 +207,8 @@ class Solver {
   bool sticks(Index i) const;  // particle i is pinned by a sticky obstacle (constrain)
   bool pinnable(Index i) const;  // sticky obstacles pin particle i: not a fluid (constrain)
   double contact_reach(Index i) const;  // distance within which obstacles constrain particle i
+  // An obstacle at distance d, normal n, constrains a particle of that reach (contact_reach).
+  bool touches(double d, const Vec<Dim>& n, double touching, double reach) const;
   // Index of the nearest obstacle within `range` of x (colliders, then the domain's wall
   // faces, 2 per axis) and its normal; −1 if none.
   int nearest_obstacle(const Vec<Dim>& x, double range, Vec<Dim>& normal, double& distance) const;
