@@ -23,7 +23,10 @@ Five measurements per φ, all on a sticky (rough) floor:
   lifted gate feeds the heap without a free fall. Besides the angle this case reports the
   heap's packing: rest volume of its particles over the area under its surface profile
   (1 for a heap as dense as the initial lattice). Run with --cases poured; writes
-  sand_repose_poured.json/png. Measured (flank mean, dx = 0.01 / 0.005): φ = 20°: 17.0° /
+  sand_repose_poured.json/png. Measured with the grain contact (the default since
+  2026-12-25, docs/design.md §7; out/sand_repose_poured_contact.json), dx = 0.01:
+  18.6° / 25.8° / 35.7° at φ = 20° / 30° / 40°, packing 1.05–1.07, at rest. The notes
+  below are from before it. Measured then (flank mean, dx = 0.01 / 0.005): φ = 20°: 17.0° /
   15.9°; 30°: 24.7° / 25.3°; 40°: 40.4° / 35.4°, i.e. 15–20 % below φ except 40° at
   dx = 0.01, and not converged at 40°. It does NOT match φ within ±10 %, so there is no
   test of it. Not a dynamic overshoot: at φ = 30°, dx = 0.01, other columns (0.1 × 0.3 m

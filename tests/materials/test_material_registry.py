@@ -98,7 +98,7 @@ def test_a_toy_row_becomes_a_material_class():
     """What the table gives Python for a new row: a dataclass with the row's fields,
     defaults, docs and paper (its to_core needs the row in the core's table)."""
     row = {"name": "ToyGel", "paper": "toy_gel_2026", "kind": _core.MaterialKind.NeoHookean,
-           "plastic": False, "fluid": False, "flows": False, "fluid_phases": True, "doc": "A toy gel.",
+           "plastic": False, "fluid": False, "flows": False, "granular": False, "fluid_phases": True, "doc": "A toy gel.",
            "params": [dict(MODELS["NeoHookean"]["params"][0]),
                       {"name": "stiffness", "required": False, "default": 2.0, "lo": 0.0,
                        "hi": math.inf, "lo_open": True, "hi_open": False, "unit": "Pa",
