@@ -349,7 +349,9 @@ def test_quasi_static_pile_stands_at_the_friction_angle():
     a sticky floor between two frictionless gates lifted at 0.02 m/s, with velocity damping
     20 /s so that the sand leaving under the gates builds the heap quasi-statically. Its
     flanks (mean of both, fitted between 20 % and 80 % of the height) must lie within 20 %
-    of φ. Measured with the default kernel_scale 0.99: 25.2° here (flanks 22.1° / 28.4°),
+    of φ. Measured with the grain contact (the default): 27.6° here (flanks 26.7° / 28.6°,
+    packing 1.01), 29.6° at dx = 0.005 (packing 1.06). Before it, with the default
+    kernel_scale 0.99: 25.2° here (flanks 22.1° / 28.4°),
     23.9° / 26.4° / 32.5° for damping 10 / 30 / 40 /s; 27.4° at dx = 0.0075 and 27.5° at
     dx = 0.005 (the benchmark's resolution). With kernel_scale 1: 27.5° here, 26.8° at
     dx = 0.005 (docs/design.md §13). Earlier (kernel_scale 1): 28.7° here, 29.3° / 31.4°
