@@ -48,11 +48,9 @@ def test_lone_grain_slides_on_a_slip_floor_without_bouncing():
 
 def test_no_grain_skates_away_from_a_collapsed_column():
     """A 4:1 column (dx = 0.01, 10 √(H0/g)): the grains flung off the flow, beyond the
-    column's footprint x > L0, land and stop. Measured: 1 such grain at the end, at
-    2.3e-9 √(gH0), runout 3.66 L0 (the farthest grain); before the fix a lone grain still
-    skated at 0.12 √(gH0), 0.8 Δx above the floor, and set the runout to 5.37 L0. (The
-    residual column against the wall still creeps at this aspect ratio: its top grain rose
-    at 6.7e-3 √(gH0) at the end, issue 12's open item; design.md §7.)"""
+    column's footprint x > L0, land and stop. Measured: 2 such grains at the end, at
+    1e-12 √(gH0), runout 4.40 L0 (the farthest grain); before the fix a lone grain still
+    skated at 0.12 √(gH0), 0.8 Δx above the floor, and set the runout to 5.37 L0."""
     from mlsrk.validation import column_collapse
     from mlsrk.validation.neighbours import neighbour_counts
     r = column_collapse(4.0, 0.01)
@@ -67,7 +65,7 @@ def test_no_grain_skates_away_from_a_collapsed_column():
 
 def test_sand_column_of_low_aspect_ratio_comes_to_rest():
     """Issue 12's rest criterion on the shallow columns (max speed ≤ 1e-3 √(gH0) over the
-    last tenth of 10 √(H0/g)). Measured at dx = 0.01: 6.7e-4 (a = 0.5) and 8.4e-5 (a = 1)."""
+    last tenth of 10 √(H0/g)). Measured at dx = 0.01: 4.1e-4 (a = 0.5) and 6.5e-5 (a = 1)."""
     from mlsrk.validation import column_collapse
     for aspect in (0.5, 1.0):
         r = column_collapse(aspect, 0.01)

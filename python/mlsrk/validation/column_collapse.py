@@ -1,6 +1,10 @@
 """Collapse of a 2D granular column (issue 12, item 3): a column of width L0 and height
-H0 = a L0 released against a smooth (slip) side wall onto a rough (sticky) floor, the
-half of a symmetric collapse. Measured at t = 10 √(H0/g), as the issue asks:
+H0 = a L0 released against a smooth back wall onto a rough (sticky) floor, as in Lube et
+al.'s channel (the wall frictionless and one-sided, walls="separate": with the two-sided
+"slip" wall, a symmetry plane, the grains next to it could never leave it and a single
+file of them stood against it after the collapse, a stack in equilibrium only because
+the wall held it: at a = 4, dx = 0.01, 0.19 m of it over a heap 0.135 m high, which the
+height measured; docs/design.md §7). Measured at t = 10 √(H0/g), as the issue asks:
 
 - area: area under the deposit's free surface over the column's (profile_area of
   repose.py); the grains' volume is kept, so a sound scheme keeps it near 1 (a
@@ -62,7 +66,7 @@ def column_collapse(aspect: float = 2.0, spacing: float = 0.01, *, width: float 
     H0 = aspect * L0
     W = L0 * (2.0 + 1.2 * lube_runout(aspect)) + 0.1
     sim = mlsrk.Simulation(dim=2, spacing=spacing, domain=((0.0, 0.0), (W, H0 + 0.1)),
-                           walls="slip", threads=threads, **options)
+                           walls="separate", threads=threads, **options)
     sim.add_collider(mlsrk.Box((-0.1, -0.1), (W + 0.1, 0.0)), contact="sticky")  # rough floor
     sim.add(mlsrk.Box((0.0, 0.0), (L0, H0)),
             sand if sand is not None else mlsrk.Sand(friction_angle=friction_angle))
