@@ -27,6 +27,7 @@ Writes benchmarks/out/sand_mu_i.json and sand_mu_i.png. Quick version:
 tests/materials/test_plasticity.py::test_mu_i_layer_reaches_bagnold_flow.
 
     python benchmarks/sand_mu_i.py [--spacings 0.01 0.005] [--until 6] [--threads 1]
+        [--grain-contacts 1 0] [--name sand_mu_i]
 """
 
 from __future__ import annotations
@@ -100,15 +101,19 @@ def main(argv=None) -> int:
     ap.add_argument("--blendings", type=float, nargs="+", default=[1.0, 0.98])
     ap.add_argument("--filters", type=float, nargs="+", default=[0.3, 0.0],
                     help="pair velocity filter rates (0.3: the default)")
+    ap.add_argument("--grain-contacts", type=float, nargs="+", default=[1.0],
+                    help="grain_contact values (1: the default, 0: off)")
+    ap.add_argument("--name", default="sand_mu_i", help="base name of the JSON and PNG in benchmarks/out")
     ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args(argv)
     base = {"dim": 2, "threads": args.threads, "commit": commit(), "case_parameters": CASE}
     records, curves = [], {}
     for dx in args.spacings:
-        for blending, rate in [(b, f) for f in args.filters for b in args.blendings]:
+        for blending, rate, kappa in [(b, f, k) for k in args.grain_contacts for f in args.filters
+                                      for b in args.blendings]:
             t0 = time.perf_counter()
             _, _, sim = inclined_layer(dx, until=args.compare_at, blending=blending,
-                                       threads=args.threads, log=print, filter=rate)
+                                       threads=args.threads, log=print, filter=rate, grain_contact=kappa)
             h, z, u = profile(sim, dx)
             ub = bagnold(z, h)
             upper = z > 0.25 * h
@@ -118,12 +123,14 @@ def main(argv=None) -> int:
             # watching the layer's depth: it stays put in steady flow.
             depths = []
             ts, means, _ = inclined_layer(dx, until=args.until, blending=blending,
-                                          threads=args.threads, depths=depths, filter=rate)
+                                          threads=args.threads, depths=depths, filter=rate,
+                                          grain_contact=kappa)
             depths = np.array(depths)
             broken = np.flatnonzero(np.abs(depths / CASE["h"] - 1.0) > 0.03)
             rec = dict(base, case="sand_mu_i_bagnold", particles=sim.num_particles,
                        steps=sim.steps, wall_seconds=time.perf_counter() - t0, spacing=dx,
-                       blending=blending, filter=rate, compare_at=args.compare_at, times=ts.tolist(),
+                       blending=blending, filter=rate, grain_contact=kappa,
+                       compare_at=args.compare_at, times=ts.tolist(),
                        mean_velocity=means.tolist(), depth_series=depths.tolist(),
                        bagnold_mean=mean_ref, depth=h, z=z.tolist(), u=u.tolist(),
                        u_bagnold=ub.tolist(), mean_at_compare=mean_at,
@@ -134,7 +141,7 @@ def main(argv=None) -> int:
             print({k: v for k, v in rec.items() if k not in ("times", "mean_velocity", "z", "u", "u_bagnold", "depth_series")},
                   flush=True)
             records.append(rec)
-            curves[(dx, blending, rate)] = (ts, means, z, u, h)
+            curves[(dx, blending, rate, kappa)] = (ts, means, z, u, h)
     dx = args.spacings[0]
     t0 = time.perf_counter()
     ts, means, sim = inclined_layer(dx, until=args.compare_at, mu_i=False, threads=args.threads)
@@ -147,15 +154,15 @@ def main(argv=None) -> int:
                error_metric="none", error=None)
     print({k: v for k, v in rec.items() if k not in ("times", "mean_velocity")}, flush=True)
     records.append(rec)
-    path = write_json("sand_mu_i.json", records)
+    path = write_json(args.name + ".json", records)
 
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.5, 3.6))
-    for (dx, bl, rate), (ts, means, z, u, h) in curves.items():
+    for (dx, bl, rate, kappa), (ts, means, z, u, h) in curves.items():
         style = {1.0: "-", 0.98: "--"}.get(bl, ":")
-        label = f"dx = {dx:g}, blending {bl:g}, filter {rate:g}"
+        label = f"dx = {dx:g}, blending {bl:g}, filter {rate:g}, grain contact {kappa:g}"
         ax1.plot(ts, means, style, label=label)
         ax2.plot(u, z, "o" + style, ms=3, label=label)
     mean_ref = 0.6 * float(bagnold(CASE["h"], CASE["h"]))
@@ -170,7 +177,7 @@ def main(argv=None) -> int:
     ax2.legend(fontsize=7)
     fig.suptitle("μ(I) sand on a 26° slope (φ = 20°, φ₂ = 33°, d = 1 cm)", fontsize=9)
     fig.tight_layout()
-    png = os.path.join(OUT, "sand_mu_i.png")
+    png = os.path.join(OUT, args.name + ".png")
     fig.savefig(png, dpi=110)
     print(f"wrote {path} and {png}")
     return 0

@@ -94,6 +94,7 @@ tests/materials/test_plasticity.py::test_sand_repose_angle."""
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
@@ -130,17 +131,17 @@ def heap(phi: float, start: float, *, dx: float = 0.01, half_width: float = 0.2,
 
 def poured(phi: float, *, dx: float = 0.005, half_width: float = 0.075, height: float = 0.25,
            lift_speed: float = 0.02, lift: float = 0.2, settle: float = 0.5, W: float = 1.2,
-           damping: float = 0.0, mu_i=None, threads: int = 1, log=None):
+           damping: float = 0.0, mu_i=None, threads: int = 1, log=None, solver=None):
     """Lifted-gate pile (mlsrk.validation.repose.lifted_gate_pile). damping: the
     Simulation's velocity damping rate (1/s; > 0 makes the pour quasi-static). mu_i:
     None (rate independent) or (dynamic friction angle φ_2 − φ in degrees, grain diameter
-    in m) for μ(I) sand. Returns (flank angles (deg), packing (rest volume / area under
-    the surface profile), simulation)."""
+    in m) for μ(I) sand. solver: further mlsrk.Simulation options. Returns (flank angles
+    (deg), packing (rest volume / area under the surface profile), simulation)."""
     extra = {} if mu_i is None else dict(dynamic_friction_angle=phi + mu_i[0], grain_diameter=mu_i[1])
     return lifted_gate_pile(phi, dx, damping=damping, half_width=half_width, height=height,
                             lift_speed=lift_speed, lift=lift, settle=settle, width=W,
                             sand=mlsrk.Sand(friction_angle=phi, **extra), threads=threads,
-                            log=log)
+                            log=log, solver=solver)
 
 
 def slide(phi: float, theta: float, *, dx: float = 0.005, thickness: float = 0.08,
@@ -210,6 +211,8 @@ def main(argv=None) -> int:
                     help="poured/quasi-static: μ(I) sand, φ_2 = φ + DPHI (deg), grain diameter D (m)")
     ap.add_argument("--name", default=None,
                     help="poured/quasi-static: base name of the JSON and PNG in benchmarks/out")
+    ap.add_argument("--solver", default="{}",
+                    help='poured/quasi-static: mlsrk.Simulation options, as JSON (e.g. \'{"grain_contact": 0}\')')
     args = ap.parse_args(argv)
     if args.cases in ("poured", "quasi-static"):
         return main_poured(args)
@@ -301,11 +304,13 @@ def main_poured(args) -> int:
     for dx, phi, c in runs:
         t0 = time.perf_counter()
         angles, packing, sim = poured(phi, dx=dx, lift_speed=args.lift_speed, damping=c,
-                                      mu_i=args.mu_i, threads=args.threads, log=print)
+                                      mu_i=args.mu_i, threads=args.threads, log=print,
+                                      solver=json.loads(args.solver))
         rec = dict(base, case="sand_repose_quasistatic" if quasi else "sand_repose_poured",
                    particles=sim.num_particles,
                    steps=sim.steps, wall_seconds=time.perf_counter() - t0, spacing=dx,
                    friction_angle=phi, lift_speed=args.lift_speed, damping=c, mu_i=args.mu_i,
+                   solver=json.loads(args.solver),
                    flank_angles=angles, repose_angle=float(np.mean(angles)), packing=packing,
                    paired_fraction=paired_fraction(sim.positions, dx),
                    heap_height=float(sim.positions[:, 1].max()),

@@ -67,3 +67,27 @@ def test_wait_policy_is_set_before_the_runtime_starts():
     env["OMP_WAIT_POLICY"] = "ACTIVE"
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["None", "ACTIVE"]
+
+
+@pytest.mark.skipif(not _core.has_openmp or (os.cpu_count() or 1) < 2, reason="needs OpenMP and 2 cores")
+def test_sand_grain_contact_same_bits_with_threads():
+    """The grain contact's loops (spring, dashpot, loose grains; grain_contact.hpp) on a
+    jittered sand column whose pairs start within 0.8 Δx: one thread and two with every
+    loop forked give the same bits."""
+    def sand(threads, thresholds):
+        saved = _core.get_parallel_thresholds()
+        _core.set_parallel_thresholds(*thresholds)
+        try:
+            sim = mlsrk.Simulation(dim=2, spacing=0.005, domain=((0, 0), (0.3, 0.2)), walls="sticky",
+                                   threads=threads)
+            sim.add(mlsrk.Box((0, 0), (0.1, 0.1)), mlsrk.Sand(), jitter=0.2, seed=5)
+            for _ in range(30):
+                sim.step()
+            order = np.argsort(sim.ids)
+            return sim.positions[order].copy(), sim.velocities[order].copy()
+        finally:
+            _core.set_parallel_thresholds(*saved)
+            mlsrk.set_num_threads(os.cpu_count() or 1)
+    one = sand(1, _core.get_parallel_thresholds())
+    two = sand(2, (0, 0))
+    assert np.array_equal(one[0], two[0]) and np.array_equal(one[1], two[1])

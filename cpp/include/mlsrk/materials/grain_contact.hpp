@@ -24,7 +24,8 @@
 // alone at the lifted gates of benchmarks/sand_repose.py --cases poured kept the
 // compression their sparse neighbourhood's L had given them (det F_e 0.3, |σ| 1e6 Pa),
 // their wall images threw them off at up to 5.5 m/s (KE 16 J at 7 s) and the heap never
-// settled; with it the heap comes to rest (KE 4.5e-5 J at φ = 30°, dx = 0.01).
+// settled; with it (and Solver::touches) the heaps come to rest (KE ≤ 3e-18 J at
+// φ = 20–40°, dx = 0.01).
 #include <cmath>
 
 #include "mlsrk/core/types.hpp"

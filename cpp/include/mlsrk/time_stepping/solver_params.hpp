@@ -112,10 +112,11 @@ inline const std::vector<SolverParamInfo>& solver_param_table() {
        "κ of the contact between sand particles (0: off): pairs closer than 0.8 Δx push "
        "apart with the stiffness κ (λ + 2μ) Δx^(d−2) and a dashpot at 0.7 of critical "
        "damping removes their normal relative velocity; with it on, sand particles move "
-       "with u (not u + δ). Central pair terms: both momenta kept. 1 (default) keeps a "
-       "collapsing column's deposit area within 5 % of the column's and brings it to rest; "
-       "0 is the continuum alone (the column paired up and lost area; grain_contact.hpp, "
-       "docs/design.md §7)", {},
+       "with u (not u + δ) and one with no other particle within 1.3 Δx carries no stress. "
+       "Central pair terms: both momenta kept. Mixtures are not affected. 1 (default) keeps "
+       "a collapsing column's deposit area within 4 % of the column's, no particle pairs, "
+       "and brings it to rest; 0 is the continuum alone (the column paired up and lost "
+       "area; grain_contact.hpp, docs/design.md §7)", {},
        "above 10 the contact spring's frequency leaves the explicit step's bound"},
       {"fluid_pressure", &SolverParams::number_density, 0.0, 1.0, false, false, "",
        "\"number_density\" (the default: J blends the rate form J̇ = J tr L with the "
